@@ -1,4 +1,4 @@
-"""Command line: ``sph run``, ``sph fem``, ``sph demo``."""
+"""Command line: ``sph run``, ``sph fem``, ``sph sweep``, ``sph demo``."""
 import argparse
 import sys
 
@@ -55,6 +55,13 @@ def _run(args):
     return 130 if status == "interrupted" else 1
 
 
+def _sweep(args):
+    from .sweep import sweep
+
+    sweep(args.scene, args.grid, args.out, workers=args.workers, scheduler=args.scheduler)
+    return 0
+
+
 def _scene_command(sub, name, help, default_out, func):
     cmd = sub.add_parser(name, help=help)
     cmd.add_argument("scene", help="scene file (TOML)")
@@ -80,6 +87,20 @@ def build_parser():
     run.add_argument("--resume", action="store_true", help="continue from the last checkpoint in --out")
     run.add_argument("--quiet", action="store_true", help="no progress output")
     run.set_defaults(func=_run)
+    sweep = sub.add_parser("sweep", help="run a scene over a grid of overrides on Dask workers: "
+                           "sweep.csv (cost, status, errors) and pareto.png")
+    sweep.add_argument("scene", help="scene file (TOML)")
+    sweep.add_argument("--grid", action="append", required=True, metavar="SECTION.KEY=V1,V2,...",
+                       help="a key and its values, read as --set reads them (repeatable: the "
+                            "sweep runs every combination)")
+    sweep.add_argument("--workers", type=int, default=None,
+                       help="worker processes of the local Dask cluster (default one per core; "
+                            "not used with --scheduler)")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="an existing Dask scheduler (e.g. tcp://host:8786) instead of a local cluster")
+    sweep.add_argument("--out", required=True, help="sweep folder: one run folder per combination, "
+                       "sweep.csv, pareto.png; an existing one is resumed")
+    sweep.set_defaults(func=_sweep)
     return parser
 
 

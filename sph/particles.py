@@ -5,6 +5,7 @@ its area is exactly count x dx^2). Wall particles lie on the wall lines of the
 tank at spacing dx, corners included, one layer, with the wall normal into the
 fluid from the geometry (the diagonal at a corner).
 """
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -93,9 +94,23 @@ def build_particles(length, height, water, dx, lid=False):
     )
 
 
+def disorder_lattice(particles, fraction, seed=0):
+    """Move every fluid particle by a uniform random offset of up to ``fraction`` dx
+    in x and in y (seeded): a disordered initial lattice, for stress tests."""
+    if fraction == 0.0:
+        return particles
+    fluid = particles.kind == FLUID
+    rng = np.random.default_rng(seed)
+    pos = particles.positions.copy()
+    pos[fluid] += rng.uniform(-fraction, fraction, (int(fluid.sum()), 2)) * particles.dx
+    return dataclasses.replace(particles, positions=pos)
+
+
 def scene_particles(scene):
     """Particle set of a validated :class:`sph.scene.Scene`."""
-    return build_particles(
+    n = scene.numerics
+    particles = build_particles(
         scene.tank.length, scene.tank.height,
-        [(w.x, w.y) for w in scene.water], scene.numerics.dx, scene.tank.lid,
+        [(w.x, w.y) for w in scene.water], n.dx, scene.tank.lid,
     )
+    return disorder_lattice(particles, n.disorder, n.seed)

@@ -40,24 +40,42 @@ def viscous_laplacian_coefficients(geom, volumes, kernel):
 
 
 @njit(cache=True, parallel=True)
-def _viscous(offsets, indices, psi, u, nu):
+def _viscous(offsets, indices, psi, u, nu, nu_slip, slip_wall, normals):
     n = u.shape[0]
     out = np.zeros((n, 2))
     for i in prange(n):
-        ax = ay = 0.0
+        ax = ay = 0.0  # no-slip part: every neighbour's velocity
+        sx = sy = 0.0  # slip part: a wall neighbour damps only the normal relative velocity
         for k in range(offsets[i], offsets[i + 1]):
             j = indices[k]
-            ax += psi[k] * (u[j, 0] - u[i, 0])
-            ay += psi[k] * (u[j, 1] - u[i, 1])
-        out[i, 0] = nu[i] * ax
-        out[i, 1] = nu[i] * ay
+            dux = u[j, 0] - u[i, 0]
+            duy = u[j, 1] - u[i, 1]
+            ax += psi[k] * dux
+            ay += psi[k] * duy
+            if slip_wall[j]:
+                un = dux * normals[j, 0] + duy * normals[j, 1]
+                sx += psi[k] * un * normals[j, 0]
+                sy += psi[k] * un * normals[j, 1]
+            else:
+                sx += psi[k] * dux
+                sy += psi[k] * duy
+        out[i, 0] = nu[i] * ax + nu_slip[i] * sx
+        out[i, 1] = nu[i] * ay + nu_slip[i] * sy
     return out
 
 
-def viscous_acceleration(geom, psi, velocity, nu_eff):
-    """nu_eff,i L_i(u): the viscous acceleration (no-slip through the wall particles'
-    velocities, which are the wall's)."""
-    return _viscous(geom.nb.offsets, geom.nb.indices, psi, np.ascontiguousarray(velocity), nu_eff)
+def viscous_acceleration(geom, psi, velocity, nu_eff, nu_slip=None, slip_wall=None, normals=None):
+    """nu_eff,i L_i(u) + nu_slip,i L~_i(u): the viscous acceleration.
+
+    The first part is no-slip (wall particles carry the wall's velocity). The
+    second, for the artificial viscosity when it is not to act as a wall friction,
+    sees a wall neighbour j as moving with particle i along the wall:
+    u~_j - u_i = ((u_j - u_i) . n_j) n_j."""
+    n = velocity.shape[0]
+    if nu_slip is None:
+        nu_slip, slip_wall, normals = np.zeros(n), np.zeros(n, np.bool_), np.zeros((n, 2))
+    return _viscous(geom.nb.offsets, geom.nb.indices, psi, np.ascontiguousarray(velocity), nu_eff,
+                    nu_slip, slip_wall, np.ascontiguousarray(normals))
 
 
 def sps_acceleration(geom, velocity, dx, c_s, c_v):

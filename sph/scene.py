@@ -55,6 +55,9 @@ Scene file layout and defaults (``required`` keys have no default)::
     preconditioner = "ilu"              # "ilu" | "amg" | "jacobi" | "direct"
     wall_condition = "momentum"         # wall rows n.G(p) = rho n.(g + viscous terms) | "gravity":
                                         # rho g.n (the paper's; needed at a moving lid's corners)
+    disorder = 0.0                      # [0, 0.45]: initial fluid lattice moved by up to this
+                                        # fraction of dx in x and y (uniform, seeded; stress tests)
+    seed = 0                            # integer >= 0: the disorder's random seed
     [physics]
     artificial_viscosity = 0.2          # c_a >= 0
     turbulence = "none"                 # "none" | "sps"
@@ -63,6 +66,10 @@ Scene file layout and defaults (``required`` keys have no default)::
     blending = 0.08                     # C_v > 0
     shifting_surface = "tangential"     # "tangential" | "full" | "off"
     wall_guard = true
+    artificial_wall = "no-slip"         # "no-slip": the artificial viscosity also acts as a bed
+                                        # friction (nu = c_a dx |u| against the wall) | "slip": it
+                                        # damps only the velocity normal to a wall (fronts faster,
+                                        # the dry-bed tip less stable: docs/validation_notes.md)
     [surface]                           # METHOD.md section 5 (a)-(d), all > 0
     kernel_sum = 0.80
     lopsided = 0.25
@@ -130,6 +137,7 @@ __all__ = [
     "KERNELS",
     "TURBULENCE_MODELS",
     "SHIFTING_SURFACE_MODES",
+    "ARTIFICIAL_WALL_MODES",
     "PROBE_TYPES",
     "WALLS",
 ]
@@ -173,6 +181,7 @@ WALL_CONDITIONS = ("momentum", "gravity")
 SURFACE_CONDITIONS = ("extrapolated", "dirichlet")
 TURBULENCE_MODELS = ("none", "sps")
 SHIFTING_SURFACE_MODES = ("tangential", "full", "off")
+ARTIFICIAL_WALL_MODES = ("slip", "no-slip")
 PROBE_TYPES = ("front", "height", "pressure", "wall_pressure", "divergence")
 WALLS = ("left", "right", "bottom")
 
@@ -205,10 +214,10 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
     "numerics": ("dx", "h_over_dx", "scheme", "operators", "weight", "kernel",
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
                  "startup_length", "max_dt", "min_dt", "threads", "wall_gradient",
-                 "preconditioner", "wall_condition"),
+                 "preconditioner", "wall_condition", "disorder", "seed"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
-                "blending", "shifting_surface", "wall_guard"),
+                "blending", "shifting_surface", "wall_guard", "artificial_wall"),
     "surface": ("kernel_sum", "lopsided", "b2_norm", "b1_det", "condition", "distance",
                 "contact_fraction"),
     "output": ("interval", "checkpoint_steps", "checkpoint_seconds", "frames"),
@@ -283,6 +292,8 @@ class Numerics:
     wall_gradient: str = "linear"
     preconditioner: str = "ilu"
     wall_condition: str = "momentum"
+    disorder: float = 0.0
+    seed: int = 0
 
     @property
     def h(self) -> float:
@@ -299,6 +310,7 @@ class Physics:
     blending: float = 0.08
     shifting_surface: str = "tangential"
     wall_guard: bool = True
+    artificial_wall: str = "no-slip"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -682,13 +694,15 @@ def _parse_numerics(t: _Table) -> Numerics:
     wall_gradient = t.choice("wall_gradient", WALL_GRADIENTS, "linear")
     preconditioner = t.choice("preconditioner", PRECONDITIONERS, "ilu")
     wall_condition = t.choice("wall_condition", WALL_CONDITIONS, "momentum")
+    disorder = t.number("disorder", 0.0, lo=0.0, hi=0.45)
+    seed = t.integer("seed", 0, lo=0)
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
                     relaxation=relaxation, startup_length=startup_length,
                     max_dt=max_dt, min_dt=min_dt, threads=threads,
                     wall_gradient=wall_gradient, preconditioner=preconditioner,
-                    wall_condition=wall_condition)
+                    wall_condition=wall_condition, disorder=disorder, seed=seed)
 
 
 def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:
@@ -742,6 +756,7 @@ def _parse_physics(t: _Table, scheme: str) -> Physics:
         blending=t.number("blending", 0.08, lo=0.0, lo_open=True),
         shifting_surface=t.choice("shifting_surface", SHIFTING_SURFACE_MODES, "tangential"),
         wall_guard=t.boolean("wall_guard", True),
+        artificial_wall=t.choice("artificial_wall", ARTIFICIAL_WALL_MODES, "no-slip"),
     )
 
 

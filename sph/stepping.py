@@ -108,6 +108,8 @@ class Stepper:
                                  if scene.surface.condition == "extrapolated" else None)
         self.viscous = f.viscosity > 0.0 or ph.artificial_viscosity > 0.0
         self.sps = ph.turbulence == "sps"
+        # the artificial viscosity as a wall friction ("no-slip") or not ("slip")
+        self.artificial_slip = ph.artificial_wall == "slip" and ph.artificial_viscosity > 0.0
         self.freeze = True  # classification of the first pass kept over the iterations
         # wall rows: n . G(p) = rho n . (g + viscous terms), or rho g . n (the paper's form):
         # the viscous term at a moving lid's corners is singular and blew the cavity up
@@ -137,9 +139,14 @@ class Stepper:
         sc = self.scene
         acc = np.broadcast_to(self.g, u_k.shape).copy()
         if self.viscous:
-            nu = effective_viscosity(u_k, sc.fluid.viscosity, sc.physics.artificial_viscosity, self.dx)
             psi = viscous_laplacian_coefficients(geom, self.volumes, sc.numerics.kernel)
-            acc += viscous_acceleration(geom, psi, u_k, nu)
+            if self.artificial_slip:
+                nu = np.full(len(u_k), sc.fluid.viscosity)
+                nu_art = effective_viscosity(u_k, 0.0, sc.physics.artificial_viscosity, self.dx)
+                acc += viscous_acceleration(geom, psi, u_k, nu, nu_art, self.wall, self.normals)
+            else:
+                nu = effective_viscosity(u_k, sc.fluid.viscosity, sc.physics.artificial_viscosity, self.dx)
+                acc += viscous_acceleration(geom, psi, u_k, nu)
         if self.sps:
             acc += sps_acceleration(geom, u_k, self.dx, sc.physics.smagorinsky, sc.physics.blending)
         u_star = u_n + dt * acc

@@ -15,6 +15,10 @@ import numpy as np
 
 ZHOU_T0 = 3.323  # s, opening of the gate on the experiment's clock
 ZHOU_H = 0.6  # m
+ZHOU_FILES = {"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
+              "P": "zhou_1999/wall_pressure_z0.16m.csv"}
+MARTIN_MOYCE_UPTO = 3.0  # errors over the experimental points up to T = 3 and tau = 3
+ZHOU_UPTO = 6.0  # depth errors over the points up to t sqrt(g/H) = 6
 
 
 def data_dir():
@@ -49,15 +53,20 @@ def martin_moyce_model(time, front, height, a, n2, dx, g=9.81):
     return {"front": (np.sqrt(n2) * tau, (front + 0.5 * dx) / a), "height": (tau, height / (n2 * a))}
 
 
-def zhou():
-    """Experimental H1, H2 (T, h/H) and wall pressure (T, p/(rho g H))."""
-    g = 9.81
+def zhou(files=ZHOU_FILES, t0=ZHOU_T0, H=ZHOU_H, rho=1000.0, g=9.81):
+    """Experimental H1, H2 (T, h/H) and wall pressure (T, p/(rho g H)); ``files``
+    maps H1, H2, P to data files, ``t0`` is the gate opening on their clock."""
     out = {}
-    for name, file, scale in (("H1", "depth_H1_x2.725m.csv", ZHOU_H), ("H2", "depth_H2_x2.228m.csv", ZHOU_H),
-                              ("P", "wall_pressure_z0.16m.csv", 1000.0 * g * ZHOU_H)):
-        t, v = load(f"zhou_1999/{file}")
-        out[name] = ((t - ZHOU_T0) * np.sqrt(g / ZHOU_H), v / scale)
+    for name, scale in (("H1", H), ("H2", H), ("P", rho * g * H)):
+        t, v = load(files[name])
+        out[name] = ((t - t0) * np.sqrt(g / H), v / scale)
     return out
+
+
+def zhou_model(time, H1, H2, P, H=ZHOU_H, rho=1000.0, g=9.81):
+    """The model's H1, H2 (T, h/H) and P (T, p/(rho g H)) in the experiment's variables."""
+    T = time * np.sqrt(g / H)
+    return {"H1": (T, H1 / H), "H2": (T, H2 / H), "P": (T, P / (rho * g * H))}
 
 
 def compare(model, experiment, upto=None):
@@ -106,3 +115,56 @@ def high_pass_rms(t, p, width=0.2):
     smooth = np.convolve(pg, np.ones(k) / k, mode="same")
     inner = slice(k, len(grid) - k) if len(grid) > 2 * k else slice(None)
     return float(np.sqrt(np.mean((pg - smooth)[inner] ** 2)))
+
+
+def martin_moyce_errors(model, experiment, upto=MARTIN_MOYCE_UPTO):
+    """:func:`compare` of the front and the residual height (both as from
+    :func:`martin_moyce_model` and :func:`martin_moyce`) up to T, tau = ``upto``."""
+    return {"front": compare(model["front"], experiment["front"], upto=upto),
+            "height": compare(model["height"], experiment["height"], upto=upto)}
+
+
+def zhou_errors(model, experiment, upto=ZHOU_UPTO):
+    """Zhou's measures (as from :func:`zhou_model` and :func:`zhou`): :func:`compare`
+    of H1 and H2 up to T = ``upto``; (model, experiment) pairs of the wall pressure's
+    first rise time and first peak (time, value); the model pressure's noise."""
+    return {"H1": compare(model["H1"], experiment["H1"], upto=upto),
+            "H2": compare(model["H2"], experiment["H2"], upto=upto),
+            "rise": (first_rise(*model["P"]), first_rise(*experiment["P"])),
+            "peak": (first_peak(*model["P"]), first_peak(*experiment["P"])),
+            "noise": high_pass_rms(*model["P"])}
+
+
+def read_probes(path):
+    """probes.csv as a structured array (one field per column, at least 1-D)."""
+    return np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True))
+
+
+def scene_errors(scene, probes):
+    """Flat {measure: value} of a run's probes (:func:`read_probes`) against the
+    experiment named by the scene's [validation] table, {} when it names none.
+
+    Martin & Moyce (the table has a, n2 and the data files of the probes front and
+    residual_height): front_max_relative, front_rms, height_max_relative, height_rms.
+    Zhou (the table has clock_offset_s and the data files of H1, H2, P):
+    H1_rms, H2_rms, P_rise_error, P_peak_time_error (in t sqrt(g/H)), P_peak_error
+    (in rho g H), P_noise. Raises FileNotFoundError when the data is missing.
+    """
+    v = scene.validation or {}
+    g = scene.gravity_magnitude
+    if all(k in v for k in ("a", "n2", "front", "residual_height")):
+        experiment = {"front": load(v["front"]), "height": load(v["residual_height"])}
+        model = martin_moyce_model(probes["time"], probes["front"], probes["residual_height"],
+                                   v["a"], v["n2"], scene.numerics.dx, g=g)
+        e = martin_moyce_errors(model, experiment)
+        return {"front_max_relative": e["front"]["max_relative"], "front_rms": e["front"]["rms"],
+                "height_max_relative": e["height"]["max_relative"], "height_rms": e["height"]["rms"]}
+    if all(k in v for k in ("clock_offset_s", "H1", "H2", "P")):
+        H, rho = scene.water_height, scene.fluid.density
+        experiment = zhou({k: v[k] for k in ("H1", "H2", "P")}, t0=v["clock_offset_s"], H=H, rho=rho, g=g)
+        model = zhou_model(probes["time"], probes["H1"], probes["H2"], probes["P"], H=H, rho=rho, g=g)
+        e = zhou_errors(model, experiment)
+        (rise_m, rise_e), ((tm, pm), (te, pe)) = e["rise"], e["peak"]
+        return {"H1_rms": e["H1"]["rms"], "H2_rms": e["H2"]["rms"], "P_rise_error": abs(rise_m - rise_e),
+                "P_peak_time_error": abs(tm - te), "P_peak_error": abs(pm - pe), "P_noise": e["noise"]}
+    return {}

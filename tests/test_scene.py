@@ -367,6 +367,9 @@ REJECTED = [
     ("unknown-relaxation-top", ["relaxation.pressure=0.2"], "relaxation", "numerics.relaxation"),
     ("bad-wall-gradient", ["numerics.wall_gradient=cubic"], "numerics.wall_gradient", "'quadratic', 'linear'"),
     ("bad-wall-condition", ["numerics.wall_condition=slip"], "numerics.wall_condition", "'momentum', 'gravity'"),
+    ("disorder-too-large", ["numerics.disorder=0.5"], "numerics.disorder", "[0, 0.45]"),
+    ("disorder-negative", ["numerics.disorder=-0.1"], "numerics.disorder", "[0, 0.45]"),
+    ("seed-negative", ["numerics.seed=-1"], "numerics.seed", "numerics.seed"),
     ("bad-preconditioner", ["numerics.preconditioner=lu"], "numerics.preconditioner", "'ilu'"),
     ("bad-surface-condition", ["surface.condition=neumann"], "surface.condition", "'extrapolated', 'dirichlet'"),
     ("bad-surface-distance", ["surface.distance=0"], "surface.distance", "surface.distance"),
@@ -951,3 +954,18 @@ def test_null_probe_keys():
     raw["probes"][1]["x"] = None  # on a key it needs: missing
     with pytest.raises(SceneError, match=r"probes\[1\]\.x: required key is missing"):
         parse_scene(raw)
+
+
+def test_disorder_moves_fluid_only_within_its_bound_and_is_seeded():
+    from sph.particles import scene_particles
+
+    base = parse_scene(copy.deepcopy(MINIMAL))
+    p0 = scene_particles(base)
+    moved = [scene_particles(parse_scene(apply_overrides(MINIMAL, ["numerics.disorder=0.4", f"numerics.seed={k}"])))
+             for k in (0, 0, 1)]
+    fluid = p0.kind == 0
+    d = moved[0].positions - p0.positions
+    assert (abs(d[fluid]) <= 0.4 * p0.dx + 1e-15).all() and abs(d[fluid]).max() > 0.3 * p0.dx
+    assert (d[~fluid] == 0).all()
+    assert (moved[0].positions == moved[1].positions).all()
+    assert not (moved[0].positions == moved[2].positions).all()

@@ -100,3 +100,33 @@ def test_sps_and_viscosity_run_when_asked(tmp_path):
     assert result["status"] == "completed"
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["scene"]["physics"]["turbulence"] == "sps"
+
+
+def test_slip_artificial_viscosity_is_no_bed_friction():
+    """With physics.artificial_wall = "slip" a wall damps only the velocity normal to
+    it: a uniform flow along the bed feels no artificial viscous force (the no-slip
+    form brakes it), and a uniform flow into the bed feels the same force in both."""
+    from sph.physics import effective_viscosity, viscous_acceleration, viscous_laplacian_coefficients
+
+    scene = load_scene(CASES / "hydrostatic_tank.toml", overrides=["numerics.dx=0.05"])
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    geom = st.geometry(ps.positions)
+    psi = viscous_laplacian_coefficients(geom, ps.volumes, "quadratic")
+    fluid = ps.kind == 0
+    bed = fluid & (ps.positions[:, 1] < 0.06) & (ps.positions[:, 0] > 0.2) & (ps.positions[:, 0] < 0.8)
+    interior = bed.copy()
+    interior[:] = fluid & (abs(ps.positions[:, 1] - 0.25) < 0.05) & (abs(ps.positions[:, 0] - 0.5) < 0.3)
+    zero = np.zeros(ps.n)
+    for direction, same in (((1.0, 0.0), False), ((0.0, -1.0), True)):
+        u = np.zeros((ps.n, 2))
+        u[fluid] = direction
+        nu = effective_viscosity(u, 0.0, 0.2, scene.numerics.dx)
+        no_slip = viscous_acceleration(geom, psi, u, nu)
+        slip = viscous_acceleration(geom, psi, u, zero, nu, ps.kind == 1, ps.normals)
+        assert np.abs(no_slip[interior]).max() < 1e-9 and np.abs(slip[interior]).max() < 1e-9
+        assert np.linalg.norm(no_slip[bed], axis=1).min() > 1e-2  # the bed row brakes (or stops) the flow
+        if same:
+            np.testing.assert_allclose(slip[bed], no_slip[bed], atol=1e-12)
+        else:
+            assert np.abs(slip[bed]).max() < 1e-12

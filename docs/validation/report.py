@@ -46,9 +46,8 @@ def martin_moyce_rows(base, figdir, case):
         name = f"{scheme}, dx = a/{a / dx:.0f}"
         ax[0].plot(*model["front"], color=color, ls=ls, label=name)
         ax[1].plot(*model["height"], color=color, ls=ls, label=name)
-        f = V.compare(model["front"], exp["front"], upto=3.0)
-        h = V.compare(model["height"], exp["height"], upto=3.0)
-        rows.append((case, f"a/{a / dx:.0f}", scheme, summary, f, h))
+        e = V.martin_moyce_errors(model, exp)
+        rows.append((case, f"a/{a / dx:.0f}", scheme, summary, e["front"], e["height"]))
     ax[0].set(xlabel="T = n t sqrt(g/a)", ylabel="Z = x_front / a", xlim=(0, 3.5), title=f"{case}: surge front")
     ax[1].set(xlabel="tau = t sqrt(g/a)", ylabel="h(x=0) / (n^2 a)", xlim=(0, 3.5), title=f"{case}: residual height")
     for x in ax:
@@ -66,24 +65,18 @@ def zhou_rows(base, figdir):
     for i, name in enumerate(("H1", "H2", "P")):
         ax[i].plot(*exp[name], "k.", ms=4, label=f"Zhou et al. 1999 (t0 = {V.ZHOU_T0} s)")
     rows = []
-    g, H = 9.81, V.ZHOU_H
     for c, label, scheme, sets in runs():
         folder = base / f"{c}_{label}_{scheme}"
         if c != "zhou_1999" or not (folder / "summary.json").exists():
             continue
         summary, p = load_run(folder)
-        T = p["time"] * np.sqrt(g / H)
-        model = {"H1": (T, p["H1"] / H), "H2": (T, p["H2"] / H), "P": (T, p["P"] / (1000 * g * H))}
+        model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"])
         color, ls = STYLE[(label, scheme)]
         dx = summary["scene"]["numerics"]["dx"]
         for i, name in enumerate(("H1", "H2", "P")):
             ax[i].plot(*model[name], color=color, ls=ls, lw=1, label=f"{scheme}, dx = {dx} m")
-        h1 = V.compare(model["H1"], exp["H1"], upto=6.0)
-        h2 = V.compare(model["H2"], exp["H2"], upto=6.0)
-        rise_m, rise_e = V.first_rise(*model["P"]), V.first_rise(*exp["P"])
-        peak_m, peak_e = V.first_peak(*model["P"]), V.first_peak(*exp["P"])
-        noise = V.high_pass_rms(*model["P"])
-        rows.append((f"dx = {dx}", scheme, summary, h1, h2, rise_m, rise_e, peak_m, peak_e, noise))
+        e = V.zhou_errors(model, exp)
+        rows.append((f"dx = {dx}", scheme, summary, e["H1"], e["H2"], *e["rise"], *e["peak"], e["noise"]))
     for i, (name, yl) in enumerate((("H1", "h/H at x = 2.725 m"), ("H2", "h/H at x = 2.228 m"),
                                     ("P", "p/(rho g H), right wall 0.115-0.205 m"))):
         ax[i].set(xlabel="t sqrt(g/H)", ylabel=yl, xlim=(0, 8), ylim=(-0.3, 2.0) if name == "P" else (0, 0.8))
