@@ -70,6 +70,10 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # friction (nu = c_a dx |u| against the wall) | "slip": it
                                         # damps only the velocity normal to a wall (fronts faster,
                                         # the dry-bed tip less stable: docs/validation_notes.md)
+    pressure_floor = true (open tank) / false (lid)  # the pressure force uses max(p, 0): the
+                                        # sub-atmospheric pressures of a free-surface flow are
+                                        # divergence noise that kicked thin-film particles out
+                                        # (docs/stability.md); a closed tank's pressure has no zero
     [surface]                           # METHOD.md section 5 (a)-(d), all > 0
     kernel_sum = 0.80
     lopsided = 0.25
@@ -217,7 +221,8 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
                  "preconditioner", "wall_condition", "disorder", "seed"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
-                "blending", "shifting_surface", "wall_guard", "artificial_wall"),
+                "blending", "shifting_surface", "wall_guard", "artificial_wall",
+                "pressure_floor"),
     "surface": ("kernel_sum", "lopsided", "b2_norm", "b1_det", "condition", "distance",
                 "contact_fraction"),
     "output": ("interval", "checkpoint_steps", "checkpoint_seconds", "frames"),
@@ -311,6 +316,7 @@ class Physics:
     shifting_surface: str = "tangential"
     wall_guard: bool = True
     artificial_wall: str = "no-slip"
+    pressure_floor: bool = True
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -634,7 +640,7 @@ def _parse(raw: Any) -> Scene:
     tank = _parse_tank(top.table("tank", "tank"))
     numerics = _parse_numerics(top.table("numerics", "numerics"))
     water = _parse_water(top.raw("water", None), tank, numerics.dx)
-    physics = _parse_physics(top.table("physics", "physics"), numerics.scheme)
+    physics = _parse_physics(top.table("physics", "physics"), numerics.scheme, tank.lid)
     surface = _parse_surface(top.table("surface", "surface"))
     output = _parse_output(top.table("output", "output"), numerics.end_time)
     probes = _parse_probes(top.raw("probes", []), tank)
@@ -747,7 +753,7 @@ def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:
     return tuple(rects)
 
 
-def _parse_physics(t: _Table, scheme: str) -> Physics:
+def _parse_physics(t: _Table, scheme: str, lid: bool = False) -> Physics:
     return Physics(
         artificial_viscosity=t.number("artificial_viscosity", 0.2, lo=0.0),
         turbulence=t.choice("turbulence", TURBULENCE_MODELS, "none"),
@@ -757,6 +763,7 @@ def _parse_physics(t: _Table, scheme: str) -> Physics:
         shifting_surface=t.choice("shifting_surface", SHIFTING_SURFACE_MODES, "tangential"),
         wall_guard=t.boolean("wall_guard", True),
         artificial_wall=t.choice("artificial_wall", ARTIFICIAL_WALL_MODES, "no-slip"),
+        pressure_floor=t.boolean("pressure_floor", not lid),
     )
 
 

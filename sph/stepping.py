@@ -108,6 +108,11 @@ class Stepper:
                                  if scene.surface.condition == "extrapolated" else None)
         self.viscous = f.viscosity > 0.0 or ph.artificial_viscosity > 0.0
         self.sps = ph.turbulence == "sps"
+        # the pressure force of a free-surface flow: p >= 0 at fluid particles, and at wall
+        # particles >= the hydrostatic extrapolation a support radius above the water line
+        self.pressure_floor = None
+        if ph.pressure_floor:
+            self.pressure_floor = np.where(self.wall, -self.rho * float(np.linalg.norm(self.g)) * n.h, 0.0)
         # the artificial viscosity as a wall friction ("no-slip") or not ("slip")
         self.artificial_slip = ph.artificial_wall == "slip" and ph.artificial_viscosity > 0.0
         self.freeze = True  # classification of the first pass kept over the iterations
@@ -157,7 +162,7 @@ class Stepper:
         p, info = solve_pressure(geom, self.kind, self.normals, rhs, x0=p_k,
                                  preconditioner=sc.numerics.preconditioner,
                                  surface_distance=self.surface_distance, reuse=reuse)
-        grad_p = geom.ops.gradient(p)
+        grad_p = geom.ops.gradient(np.maximum(p, self.pressure_floor) if self.pressure_floor is not None else p)
         grad_p[~np.isfinite(grad_p)] = 0.0  # isolated particles fly ballistically
         u = u_star - (dt / self.rho) * grad_p
         u[self.wall] = self.u_wall[self.wall]
