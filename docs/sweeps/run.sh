@@ -22,5 +22,5 @@ ORDER=(courant h_over_dx disorder inviscid coarse small_dt resolution tolerance 
 for name in "${@:-${ORDER[@]}}"; do
   echo "== sweep $name"
   # shellcheck disable=SC2086
-  sph sweep ${GRID[$name]} --workers "${WORKERS:-2}" --out "runs/sweeps/$name"
+  python -m sph.cli sweep ${GRID[$name]} --workers "${WORKERS:-2}" --out "runs/sweeps/$name"
 done
