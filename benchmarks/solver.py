@@ -1,63 +1,154 @@
-"""Cost of the time stepping, implicit against explicit, on a scene.
+"""Cost of the time stepping, implicit against explicit, split by phase.
 
-    python benchmarks/solver.py [--scene cases/zhou_1999.toml] [--steps 100] [--set key=value ...]
+    python benchmarks/solver.py [--scene cases/zhou_1999.toml] [--warmup 100] [--steps 50]
+                                [--set key=value ...] [--scaling 1e4,1e5,1e6]
 
-Runs the first --steps time steps of each scheme (each at the scene's own
-settings, the explicit one at Courant 0.05) after a short warm-up, and prints
-particles, steps, mean iterations per step, the time per iteration split into
-geometry (neighbours, operators, free surface) and the rest of a pass (predictor,
-assembly, solve, corrector), and the wall-clock per simulated second.
+Table 1 (per scheme, the scene's own settings, the explicit one at Courant 0.05):
+it skips --warmup steps (so that the flow has developed and the implicit loop does
+its usual number of passes), then times --steps steps and prints particles, mean
+iterations per step and the time per iteration split into neighbours (search and
+dry-wall restriction), operators (B1, B2, psi, wall gradients), surface detection,
+assembly, solve (preconditioner and GMRES), and the rest (predictor, corrector,
+viscous and shifting terms, bookkeeping), then microseconds per particle and
+iteration and the wall-clock per simulated second.
+
+Table 2 (--scaling): a still tank of N particles (hydrostatic_tank.toml widened),
+a few implicit steps, the cost per particle and iteration of each phase: how the
+cost grows from 10^4 to 10^6 particles.
+
+The phases are timed by wrapping the functions that do them (no change to the
+solver), so the numbers add up to the measured wall-clock of the steps.
 """
 import argparse
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
+import sph.geometry as geometry
+import sph.pressure as pressure
 from sph.particles import scene_particles
 from sph.scene import load_scene
-from sph.stepping import State, Stepper
+from sph.stepping import State, Stepper, configure_threads
 
 ROOT = Path(__file__).resolve().parents[1]
+PHASES = {  # phase: (module, function name)
+    "neighbours": [(geometry, "find_neighbours"), (geometry, "restrict")],
+    "operators": [(geometry, "build_operators"), (geometry, "quadratic_gradient"), (geometry, "_kernel_arrays")],
+    "surface": [(geometry, "free_surface"), (geometry, "dry_walls")],
+    "assembly": [(pressure, "assemble")],
+    "solve": [(pressure, "solve_system")],
+}
 
 
-def measure(scene, steps, warmup=5):
-    ps = scene_particles(scene)
-    st = Stepper(scene, ps)
-    s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
-    its, geo, pas, sim = 0, 0.0, 0.0, 0.0
-    t0 = None
-    for k in range(warmup + steps):
-        if k == warmup:
-            t0, its, geo, pas, sim = time.perf_counter(), 0, 0.0, 0.0, 0.0
+@contextmanager
+def phase_timers():
+    """Wrap the phase functions; yields the dict of accumulated seconds."""
+    seconds = dict.fromkeys(PHASES, 0.0)
+    saved = []
+    depth = [0]  # only the outermost timed call counts (solve_system does not call others)
+
+    def wrap(name, f):
+        def timed(*a, **kw):
+            if depth[0]:
+                return f(*a, **kw)
+            depth[0] += 1
+            t0 = time.perf_counter()
+            try:
+                return f(*a, **kw)
+            finally:
+                seconds[name] += time.perf_counter() - t0
+                depth[0] -= 1
+        return timed
+
+    for name, targets in PHASES.items():
+        for module, attr in targets:
+            f = getattr(module, attr)
+            saved.append((module, attr, f))
+            setattr(module, attr, wrap(name, f))
+    try:
+        yield seconds
+    finally:
+        for module, attr, f in saved:
+            setattr(module, attr, f)
+
+
+def advance(st, s, steps):
+    its, sim = 0, 0.0
+    for _ in range(steps):
         dt = st.time_step(s)
         s, rep = st.step(s, dt)
         s = st.shift(s, rep.geometry, dt)
         its += rep.iterations
-        geo += rep.seconds["geometry"]
-        pas += rep.seconds["pass"]
         sim += dt
-    wall = time.perf_counter() - t0
+    return s, its, sim
+
+
+def measure(scene, steps, warmup=100):
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    threads = configure_threads(ps.n, scene.numerics.threads)
+    s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
+    s, _, _ = advance(st, s, max(warmup, 2))
+    with phase_timers() as seconds:
+        t0 = time.perf_counter()
+        s, its, sim = advance(st, s, steps)
+        wall = time.perf_counter() - t0
+    per_it = {k: 1e3 * v / its for k, v in seconds.items()}
+    per_it["rest"] = 1e3 * wall / its - sum(per_it.values())
     return {"fluid": int(st.fluid.sum()), "all": ps.n, "steps": steps, "iterations": its / steps,
-            "geometry_ms": 1e3 * geo / its, "pass_ms": 1e3 * pas / its, "wall_per_sim_s": wall / sim,
-            "us_per_particle_iteration": 1e6 * wall / its / ps.n, "threads": st.threads}
+            "ms_per_iteration": per_it, "us_per_particle_iteration": 1e6 * wall / its / ps.n,
+            "wall_per_sim_s": wall / sim, "threads": threads, "t_start": s.time - sim}
+
+
+def table(rows):
+    head = ("| scheme | fluid N | from t [s] | steps | iterations/step | " + " | ".join(f"{k} [ms/it]" for k in
+            (*PHASES, "rest")) + " | us per particle-iteration | wall-clock per simulated s | threads |")
+    print(head)
+    print("|" + "---|" * (head.count("|") - 1))
+    for name, r in rows:
+        ph = " | ".join(f"{r['ms_per_iteration'][k]:.2f}" for k in (*PHASES, "rest"))
+        print(f"| {name} | {r['fluid']} | {r['t_start']:.3f} | {r['steps']} | {r['iterations']:.1f} | {ph} | "
+              f"{r['us_per_particle_iteration']:.2f} | {r['wall_per_sim_s']:.0f} s | {r['threads']} |", flush=True)
+
+
+def scaling(sizes, sets):
+    """Still tank of about N particles, implicit, 3 steps after 2 warm-up steps."""
+    print("\n| N particles | iterations/step | " + " | ".join(f"{k} [us/p/it]" for k in (*PHASES, "rest"))
+          + " | total [us/p/it] | threads |")
+    print("|" + "---|" * (len(PHASES) + 5))
+    for n in sizes:
+        height = 0.5
+        dx = height / 40
+        length = max(n / 40, 4) * dx  # 40 rows of fluid
+        scene = load_scene(ROOT / "cases" / "hydrostatic_tank.toml", overrides=[
+            f"tank.length={length}", f"water=[{{x = [0.0, {length}], y = [0.0, {height}]}}]",
+            f"numerics.dx={dx}", "probes=[]", *sets])
+        r = measure(scene, 3, warmup=2)
+        per_p = {k: 1e3 * v / r["all"] for k, v in r["ms_per_iteration"].items()}
+        print(f"| {r['all']:.3g} | {r['iterations']:.1f} | " + " | ".join(f"{per_p[k]:.2f}" for k in (*PHASES, "rest"))
+              + f" | {r['us_per_particle_iteration']:.2f} | {r['threads']} |", flush=True)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=str(ROOT / "cases" / "zhou_1999.toml"))
-    ap.add_argument("--steps", type=int, default=100)
+    ap.add_argument("--steps", type=int, default=50)
+    ap.add_argument("--warmup", type=int, default=100)
     ap.add_argument("--set", action="append", default=[])
+    ap.add_argument("--scaling", default=None, help="comma-separated particle counts, e.g. 1e4,1e5,1e6")
     args = ap.parse_args()
-    print("| scheme | fluid N | steps | iterations/step | geometry [ms/it] | rest of pass [ms/it] | "
-          "us per particle-iteration | wall-clock per simulated s | threads |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    for scheme, extra in (("implicit", []), ("explicit", ["numerics.courant=0.05", "physics.shifting=0.10"])):
-        scene = load_scene(args.scene, overrides=[*args.set, f"numerics.scheme={scheme}", *extra])
-        r = measure(scene, args.steps)
-        print(f"| {scheme} | {r['fluid']} | {r['steps']} | {r['iterations']:.1f} | {r['geometry_ms']:.2f} | "
-              f"{r['pass_ms']:.2f} | {r['us_per_particle_iteration']:.1f} | {r['wall_per_sim_s']:.0f} s | "
-              f"{r['threads']} |", flush=True)
+    if args.scaling:
+        scaling([int(float(x)) for x in args.scaling.split(",")], args.set)
+        return
+    rows = []
+    for scheme, extra in (("implicit", []),
+                          ("implicit, anderson", ["numerics.acceleration=anderson"]),
+                          ("explicit", ["numerics.scheme=explicit", "numerics.courant=0.05", "physics.shifting=0.10"])):
+        scene = load_scene(args.scene, overrides=[*args.set, *extra])
+        rows.append((scheme, measure(scene, args.steps, args.warmup)))
+    table(rows)
 
 
 if __name__ == "__main__":

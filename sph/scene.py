@@ -45,6 +45,9 @@ Scene file layout and defaults (``required`` keys have no default)::
     tolerance = 1.0e-3                  # > 0
     max_iterations = 50                 # integer >= 1
     relaxation = { pressure = 0.3, velocity = 0.4, position = 0.4 }  # each in (0, 1]
+    acceleration = "none"               # implicit loop: "none" (the paper's relaxation) |
+                                        # "anderson" (Anderson mixing of r and u, depth 3,
+                                        # damping relaxation.position; docs/performance.md)
     startup_length = <absent>           # > 0; absent: Scene.water_height
     max_dt = <absent>                   # > 0; absent: no cap
     min_dt = 1.0e-8                     # > 0, <= max_dt
@@ -58,6 +61,11 @@ Scene file layout and defaults (``required`` keys have no default)::
     disorder = 0.0                      # [0, 0.45]: initial fluid lattice moved by up to this
                                         # fraction of dx in x and y (uniform, seeded; stress tests)
     seed = 0                            # integer >= 0: the disorder's random seed
+    projections = 1                     # integer >= 1: projections per pass; each one after the
+                                        # first solves L(phi) = (rho/dt) D(u) for the corrected u
+                                        # and subtracts (dt/rho) G(phi) (same matrix): the explicit
+                                        # projection leaves D(u) = (dt/rho)(L - D G)(p), large where
+                                        # p is singular (a lid's corners; docs/cavity.md)
     [physics]
     artificial_viscosity = 0.2          # c_a >= 0
     turbulence = "none"                 # "none" | "sps"
@@ -70,10 +78,11 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # friction (nu = c_a dx |u| against the wall) | "slip": it
                                         # damps only the velocity normal to a wall (fronts faster,
                                         # the dry-bed tip less stable: docs/validation_notes.md)
-    pressure_floor = true (open tank) / false (lid)  # the pressure force uses max(p, 0): the
-                                        # sub-atmospheric pressures of a free-surface flow are
-                                        # divergence noise that kicked thin-film particles out
-                                        # (docs/stability.md); a closed tank's pressure has no zero
+    pressure_floor = false              # true: the pressure force uses max(p, 0) at fluid particles
+                                        # and max(p, -rho g h) at walls (the sub-atmospheric noise in
+                                        # the film at a dry-bed tip threw particles out: explicit
+                                        # Martin & Moyce 4/4 runs complete instead of 1/4); off by
+                                        # default: it broke the wet-bed run (docs/stability.md)
     [surface]                           # METHOD.md section 5 (a)-(d), all > 0
     kernel_sum = 0.80
     lopsided = 0.25
@@ -85,6 +94,11 @@ Scene file layout and defaults (``required`` keys have no default)::
     contact_fraction = 0.5              # [0, 1]: wet walls with fewer fluid neighbours than this
                                         # fraction of a submerged bed particle's are contact-line
                                         # walls (p = 0); 0 = none (still water: see docs/solver.md)
+    free_surface = true                 # false: a closed tank full of fluid (needs tank.lid = true
+                                        # and water covering the tank): no particle is ever a free-
+                                        # surface or contact-line particle, no wall is dry (particles
+                                        # packed into a corner were flagged and their p = 0 drained
+                                        # the flow; docs/cavity.md)
     [output]
     interval = end_time / 100           # > 0
     checkpoint_steps = 500              # integer >= 0, 0 = off
@@ -186,6 +200,7 @@ SURFACE_CONDITIONS = ("extrapolated", "dirichlet")
 TURBULENCE_MODELS = ("none", "sps")
 SHIFTING_SURFACE_MODES = ("tangential", "full", "off")
 ARTIFICIAL_WALL_MODES = ("slip", "no-slip")
+ACCELERATIONS = ("none", "anderson")
 PROBE_TYPES = ("front", "height", "pressure", "wall_pressure", "divergence")
 WALLS = ("left", "right", "bottom")
 
@@ -218,13 +233,13 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
     "numerics": ("dx", "h_over_dx", "scheme", "operators", "weight", "kernel",
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
                  "startup_length", "max_dt", "min_dt", "threads", "wall_gradient",
-                 "preconditioner", "wall_condition", "disorder", "seed"),
+                 "preconditioner", "wall_condition", "disorder", "seed", "acceleration", "projections"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
                 "blending", "shifting_surface", "wall_guard", "artificial_wall",
                 "pressure_floor"),
     "surface": ("kernel_sum", "lopsided", "b2_norm", "b1_det", "condition", "distance",
-                "contact_fraction"),
+                "contact_fraction", "free_surface"),
     "output": ("interval", "checkpoint_steps", "checkpoint_seconds", "frames"),
     "probes[]": ("type", "name", "x", "y", "wall", "range"),
 }
@@ -299,6 +314,8 @@ class Numerics:
     wall_condition: str = "momentum"
     disorder: float = 0.0
     seed: int = 0
+    acceleration: str = "none"
+    projections: int = 1
 
     @property
     def h(self) -> float:
@@ -316,7 +333,7 @@ class Physics:
     shifting_surface: str = "tangential"
     wall_guard: bool = True
     artificial_wall: str = "no-slip"
-    pressure_floor: bool = True
+    pressure_floor: bool = False
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -328,6 +345,7 @@ class Surface:
     condition: str = "extrapolated"
     distance: float = 0.5
     contact_fraction: float = 0.5
+    free_surface: bool = True
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -640,8 +658,10 @@ def _parse(raw: Any) -> Scene:
     tank = _parse_tank(top.table("tank", "tank"))
     numerics = _parse_numerics(top.table("numerics", "numerics"))
     water = _parse_water(top.raw("water", None), tank, numerics.dx)
-    physics = _parse_physics(top.table("physics", "physics"), numerics.scheme, tank.lid)
+    physics = _parse_physics(top.table("physics", "physics"), numerics.scheme)
     surface = _parse_surface(top.table("surface", "surface"))
+    if not surface.free_surface:
+        _check_closed_full(tank, water)
     output = _parse_output(top.table("output", "output"), numerics.end_time)
     probes = _parse_probes(top.raw("probes", []), tank)
     validation = _parse_validation(top.raw("validation", None, nullable=True))
@@ -702,13 +722,17 @@ def _parse_numerics(t: _Table) -> Numerics:
     wall_condition = t.choice("wall_condition", WALL_CONDITIONS, "momentum")
     disorder = t.number("disorder", 0.0, lo=0.0, hi=0.45)
     seed = t.integer("seed", 0, lo=0)
+    acceleration = t.choice("acceleration", ACCELERATIONS, "none")
+    projections = t.integer("projections", 1, lo=1)
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
                     relaxation=relaxation, startup_length=startup_length,
                     max_dt=max_dt, min_dt=min_dt, threads=threads,
                     wall_gradient=wall_gradient, preconditioner=preconditioner,
-                    wall_condition=wall_condition, disorder=disorder, seed=seed)
+                    wall_condition=wall_condition, disorder=disorder, seed=seed,
+                    acceleration=acceleration,
+                    projections=projections)
 
 
 def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:
@@ -753,7 +777,7 @@ def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:
     return tuple(rects)
 
 
-def _parse_physics(t: _Table, scheme: str, lid: bool = False) -> Physics:
+def _parse_physics(t: _Table, scheme: str) -> Physics:
     return Physics(
         artificial_viscosity=t.number("artificial_viscosity", 0.2, lo=0.0),
         turbulence=t.choice("turbulence", TURBULENCE_MODELS, "none"),
@@ -763,7 +787,7 @@ def _parse_physics(t: _Table, scheme: str, lid: bool = False) -> Physics:
         shifting_surface=t.choice("shifting_surface", SHIFTING_SURFACE_MODES, "tangential"),
         wall_guard=t.boolean("wall_guard", True),
         artificial_wall=t.choice("artificial_wall", ARTIFICIAL_WALL_MODES, "no-slip"),
-        pressure_floor=t.boolean("pressure_floor", not lid),
+        pressure_floor=t.boolean("pressure_floor", False),
     )
 
 
@@ -776,7 +800,20 @@ def _parse_surface(t: _Table) -> Surface:
         condition=t.choice("condition", SURFACE_CONDITIONS, "extrapolated"),
         distance=t.number("distance", 0.5, lo=0.0, hi=2.0, lo_open=True),
         contact_fraction=t.number("contact_fraction", 0.5, lo=0.0, hi=1.0),
+        free_surface=t.boolean("free_surface", True),
     )
+
+
+def _check_closed_full(tank: Tank, water: tuple[Water, ...]) -> None:
+    """surface.free_surface = false needs a closed tank that the water fills."""
+    if not tank.lid:
+        raise SceneError("surface.free_surface", "false needs a closed tank: set tank.lid = true "
+                                                 "(an open tank has a free surface)")
+    area = sum(w.area for w in water)
+    if abs(area - tank.length * tank.height) > 1e-9 * tank.length * tank.height:
+        raise SceneError("surface.free_surface",
+                         f"false needs the water to fill the tank: the [[water]] rectangles cover "
+                         f"{_fmt(area)} m^2 of {_fmt(tank.length * tank.height)} m^2")
 
 
 def _parse_output(t: _Table, end_time: float) -> Output:

@@ -8,7 +8,13 @@ relaxation. One pass at positions r^k, velocities u^k:
     u*  = u^n + dt (g + nu_eff L_k(u^k) + D_k(tau^k)/rho)
     L_k(p~) = (rho/dt) D_k(u*)               (wall rows: n . G_k(p~) = (rho/dt) n . (u* - u_wall))
     u~  = u* - (dt/rho) G_k(p~)
+    (numerics.projections > 1: L_k(phi) = (rho/dt) D_k(u~), u~ -= (dt/rho) G_k(phi), p~ += phi, repeated)
     r~  = r^n + (dt/2)(u^n + u~)
+
+A closed tank full of fluid has no Dirichlet particle: the pressure is pinned at one
+particle, and the discrete right-hand side, not exactly compatible with the Neumann
+rows, is spread as a uniform divergence over the fluid instead of draining through it
+(``Stepper._solve``).
 
 The implicit scheme repeats it, under-relaxing p, u and r, until
 max|p^{k+1} - p^k| < tolerance * rho g H.
@@ -22,8 +28,12 @@ from .geometry import build_geometry, geometry_params
 from .particles import FLUID, WALL, WALL_IDS
 from .physics import (effective_viscosity, sps_acceleration, viscous_acceleration,
                       viscous_laplacian_coefficients)
+from .acceleration import AndersonMixer
 from .pressure import pressure_rhs, solve_pressure
 from .shifting import limit_to_walls, shift_vectors, taylor_correct
+
+
+ANDERSON_DEPTH = 3  # iterates kept by numerics.acceleration = "anderson"
 
 
 class IterationError(RuntimeError):
@@ -61,6 +71,15 @@ def wall_velocity(particles, lid_velocity):
         inner = lid[(particles.normals[lid, 0] == 0.0)]
         u[inner, 0] = lid_velocity
     return u
+
+
+@dataclass(frozen=True)
+class _Classification:
+    """The classification build_geometry keeps when given one (its ``frozen``)."""
+    dry: np.ndarray
+    contact: np.ndarray
+    free_surface: np.ndarray
+    surface_normal: np.ndarray
 
 
 AUTO_SERIAL_BELOW = 20_000  # particles; below it one thread is faster (no thread wake-ups)
@@ -119,6 +138,13 @@ class Stepper:
         # wall rows: n . G(p) = rho n . (g + viscous terms), or rho g . n (the paper's form):
         # the viscous term at a moving lid's corners is singular and blew the cavity up
         self.wall_viscous_rhs = n.wall_condition == "momentum"
+        # surface.free_surface = false (a closed tank full of fluid): one classification for
+        # every geometry, nothing free-surface, contact-line or dry
+        self.closed_classification = None
+        if not scene.surface.free_surface:
+            none = np.zeros(particles.n, dtype=bool)
+            self.closed_classification = _Classification(none, none, none, np.zeros((particles.n, 2)))
+        self._uniform_response = None  # Stepper._solve: (geometry, dt, response to a uniform source)
 
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
@@ -159,18 +185,73 @@ class Stepper:
             u_star[self.wall] = self.u_wall[self.wall] + dt * self.g
         u_star[geom.dry] = self.u_wall[geom.dry]
         rhs = pressure_rhs(geom, self.kind, self.normals, u_star, self.u_wall, self.rho, dt)
-        p, info = solve_pressure(geom, self.kind, self.normals, rhs, x0=p_k,
-                                 preconditioner=sc.numerics.preconditioner,
-                                 surface_distance=self.surface_distance, reuse=reuse)
+        p, info = self._solve(geom, rhs, p_k, dt, reuse)
         grad_p = geom.ops.gradient(np.maximum(p, self.pressure_floor) if self.pressure_floor is not None else p)
         grad_p[~np.isfinite(grad_p)] = 0.0  # isolated particles fly ballistically
         u = u_star - (dt / self.rho) * grad_p
         u[self.wall] = self.u_wall[self.wall]
+        # extra projections (numerics.projections): the explicit projection leaves
+        # D(u) = (dt/rho)(L - D G)(p), which is large where p is singular (a lid's corners)
+        # and there acts as a source and a sink; projecting u again with the same matrix
+        # (preconditioner reused) takes most of it out. The floor is not applied to phi.
+        for _ in range(sc.numerics.projections - 1):
+            rhs = pressure_rhs(geom, self.kind, self.normals, u, self.u_wall, self.rho, dt)
+            phi, more = self._solve(geom, rhs, None, dt, reuse)
+            info.iterations += more.iterations
+            grad_phi = geom.ops.gradient(phi)
+            grad_phi[~np.isfinite(grad_phi)] = 0.0
+            u = u - (dt / self.rho) * grad_phi
+            u[self.wall] = self.u_wall[self.wall]
+            p = p + phi
         if sc.physics.wall_guard:
             u = self._guard(r_n, u_n, u, dt)
         r = r_n.copy()
         r[self.fluid] = r_n[self.fluid] + 0.5 * dt * (u_n[self.fluid] + u[self.fluid])
         return p, u, r, info
+
+    def _solve(self, geom, rhs, x0, dt, reuse):
+        """The pressure for the right-hand side ``rhs``; in a closed tank full of fluid,
+        made compatible with its Neumann rows.
+
+        Without a Dirichlet particle sph.pressure.assemble pins p = 0 at the first
+        fluid unknown, and the part of the right-hand side the Neumann problem cannot
+        satisfy (the discrete operators are not conservative) goes into that
+        particle's row: a point sink (or source) that drew the cavity's flow into its
+        bottom-left corner at ~0.15 U (docs/cavity.md). With q the response to a
+        uniform source c = rho/dt in the fluid rows, p - lam q (lam from the pinned
+        row) satisfies every row of L(p) = rhs - lam c: the mismatch becomes a uniform
+        divergence lam of the velocity."""
+        kw = {"preconditioner": self.scene.numerics.preconditioner,
+              "surface_distance": self.surface_distance, "reuse": reuse}
+        p, info = solve_pressure(geom, self.kind, self.normals, rhs, x0=x0, **kw)
+        pin = self._pinned_particle(geom)
+        if pin < 0:
+            return p, info
+        c = np.where(self.fluid, self.rho / dt, 0.0)
+        cached = self._uniform_response
+        if cached is not None and cached[0] is geom and cached[1] == dt:
+            q = cached[2]  # the extra projections of a pass share it
+        else:
+            q, more = solve_pressure(geom, self.kind, self.normals, c,
+                                     x0=None if cached is None else cached[2], **kw)
+            info.iterations += more.iterations
+            self._uniform_response = (geom, dt, q)
+        lap_p, lap_q = geom.ops.laplacian(p)[pin], geom.ops.laplacian(q)[pin]
+        lam = (lap_p - rhs[pin]) / (lap_q - c[pin])
+        if np.isfinite(lam):
+            p = p - lam * q
+        return p, info
+
+    def _pinned_particle(self, geom):
+        """The particle sph.pressure.assemble pins (p = 0) when no particle has a known
+        pressure (its test, repeated here), or -1."""
+        if (geom.free_surface & ~geom.dry).any():
+            return -1
+        defined = np.where(self.fluid, geom.ops.valid, geom.ops.valid_gradient)
+        if (~defined & ~geom.dry).any():
+            return -1
+        candidates = np.nonzero(self.fluid & ~geom.dry & defined)[0]
+        return int(candidates[0]) if candidates.size else -1
 
     def _guard(self, r_n, u_n, u, dt):
         """Kinematic wall guard (METHOD.md section 10, failure 4): no fluid particle
@@ -184,9 +265,24 @@ class Stepper:
         return u
 
     def geometry(self, positions, frozen=None):
+        if self.closed_classification is not None:
+            frozen = self.closed_classification
         return build_geometry(positions, self.kind, self.volumes, self.normals, self.params, frozen)
 
     # --- the step ---------------------------------------------------------------
+    def _pack(self, r, u, dt):
+        """Fluid positions and velocities as one vector, in units of dx (u by dt/dx)."""
+        f = self.fluid
+        return np.concatenate([(r[f] / self.dx).ravel(), (u[f] * (dt / self.dx)).ravel()])
+
+    def _unpack(self, x, r_like, u_like, dt):
+        f = self.fluid
+        m = 2 * int(f.sum())
+        r, u = r_like.copy(), u_like.copy()
+        r[f] = x[:m].reshape(-1, 2) * self.dx
+        u[f] = x[m:].reshape(-1, 2) * (self.dx / dt)
+        return r, u
+
     def step(self, state, dt, geom=None):
         """Advance ``state`` by dt; ``geom`` is the geometry at state.positions if known.
 
@@ -205,6 +301,8 @@ class Stepper:
         # with the classification frozen the unknowns are the same in every pass:
         # the preconditioner of one pass serves the next ones
         reuse = {} if self.freeze else None
+        mixer = (AndersonMixer(ANDERSON_DEPTH, relax.position)
+                 if self.implicit and n.acceleration == "anderson" else None)
         for k in range(1, max_passes + 1):
             t0 = time.perf_counter()
             if geom is None:
@@ -219,10 +317,15 @@ class Stepper:
             if not self.implicit:
                 r_k, u_k, p_k = r_t, u_t, p_t
                 break
-            p_next = p_k + relax.pressure * (p_t - p_k)
+            if mixer is None:  # the paper's constant under-relaxation
+                p_next = p_k + relax.pressure * (p_t - p_k)
+                u_k = u_k + relax.velocity * (u_t - u_k)
+                r_k = r_k + relax.position * (r_t - r_k)
+            else:  # Anderson mixing of (r, u), both in units of dx; p only tests convergence
+                p_next = p_t
+                r_k, u_k = self._unpack(mixer.update(self._pack(r_k, u_k, dt), self._pack(r_t, u_t, dt)),
+                                        r_k, u_k, dt)
             change = float(np.max(np.abs(p_next - p_k), initial=0.0)) / self.pressure_scale
-            u_k = u_k + relax.velocity * (u_t - u_k)
-            r_k = r_k + relax.position * (r_t - r_k)
             p_k = p_next
             if change < n.tolerance:
                 break

@@ -1,0 +1,235 @@
+"""Write docs/stability.md and docs/tradeoff.md tables and figures from the sweeps.
+
+    python docs/sweeps/report.py [--runs runs/sweeps]
+
+Reads every ``<runs>/<sweep>/sweep.csv`` written by ``bash docs/sweeps/run.sh`` and
+writes the generated parts, ``docs/stability_tables.md`` and
+``docs/tradeoff_tables.md``, with figures in ``docs/sweeps/figures/``. The prose
+around them lives in docs/stability.md and docs/tradeoff.md.
+"""
+import argparse
+import csv
+import re
+from collections import defaultdict
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from sph.sweep import pareto_front
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+A = 0.057
+T_SCALE = np.sqrt(9.81 / A)  # t sqrt(g/a) of the square column
+SEED_KEYS = ("numerics.seed", "numerics.disorder")
+
+
+def read(base, name):
+    f = base / name / "sweep.csv"
+    return list(csv.DictReader(f.open())) if f.exists() else []
+
+
+def grid_keys(rows):
+    return [k for k in rows[0] if re.match(r"^(numerics|physics|fluid|surface|tank)\.", k)] if rows else []
+
+
+def failure_mode(row):
+    s = row["status"]
+    if s == "completed":
+        return "completed"
+    m = re.sub(r"^diverged: ", "", s)
+    return m
+
+
+def number(x):
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def groups(rows, by):
+    g = defaultdict(list)
+    for r in rows:
+        g[tuple(r[k] for k in by)].append(r)
+    return dict(sorted(g.items(), key=lambda kv: [number(v) if np.isfinite(number(v)) else v for v in kv[0]]))
+
+
+def stability_table(rows, by, label):
+    """One line per setting: completed/total, how the failures happened (with the
+    earliest failure time in t sqrt(g/a)), the median front error of the completed."""
+    out = [(f"| {' | '.join(k.split('.')[-1] for k in by)} | completed | failures (earliest T) | front error "
+           f"(median of completed) | wall-clock [s] (median) | iterations/step |"),
+           "|" + "---|" * (len(by) + 5)]
+    for key, rs in groups(rows, by).items():
+        ok = [r for r in rs if r["status"] == "completed"]
+        fails = [r for r in rs if r["status"] != "completed"]
+        modes = defaultdict(int)
+        for r in fails:
+            modes[failure_mode(r)] += 1
+        first = min((number(r["final_time"]) for r in fails), default=float("nan")) * T_SCALE
+        fm = ", ".join(f"{m} x{n}" for m, n in modes.items())
+        fm = f"{fm} ({first:.2f})" if fails else "-"
+        err = np.median([number(r.get("exp_front_max_relative")) for r in ok]) if ok else float("nan")
+        wall = np.median([number(r["wall_clock_s"]) for r in rs])
+        its = np.median([number(r["iterations_per_step"]) for r in rs])
+        err_s = f"{100 * err:.1f}%" if np.isfinite(err) else "-"
+        out.append(f"| {' | '.join(key)} | {len(ok)}/{len(rs)} | {fm} | {err_s} | {wall:.0f} | {its:.1f} |")
+    return f"### {label}\n\n" + "\n".join(out) + "\n"
+
+
+def largest_stable(rows, key="numerics.courant"):
+    """Per scheme: the largest value of ``key`` below which every run completed."""
+    out = {}
+    for scheme, rs in groups(rows, ["numerics.scheme"]).items():
+        values = sorted({number(r[key]) for r in rs})
+        best = float("nan")
+        for v in values:
+            if all(r["status"] == "completed" for r in rs if number(r[key]) == v):
+                best = v
+            else:
+                break
+        out[scheme[0]] = best
+    return out
+
+
+def tradeoff_figure(base, figdir):
+    """Front error against wall-clock: resolution x scheme x operators, Courant,
+    tolerance; the Pareto front over all completed runs."""
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    pts = []  # one per setting (seeds pooled): median cost and error, only if every seed completed
+    styles = {"implicit": "o", "explicit": "s"}
+    for name, color in (("resolution", "C0"), ("courant", "C1"), ("tolerance", "C2"), ("ensemble", "C3")):
+        rows = read(base, name)
+        by = [k for k in grid_keys(rows) if k not in SEED_KEYS]
+        for key, rs in (groups(rows, by).items() if rows else ()):
+            errs = [number(r.get("exp_front_max_relative")) for r in rs]
+            if any(r["status"] != "completed" for r in rs) or not np.all(np.isfinite(errs)):
+                continue
+            setting = dict(zip(by, key))
+            scheme = setting.get("numerics.scheme", "implicit")
+            e, w = float(np.median(errs)), float(np.median([number(r["wall_clock_s"]) for r in rs]))
+            ax.plot(w, 100 * e, styles.get(scheme, "^"), color=color, mfc="none" if scheme == "explicit" else color,
+                    ms=6, alpha=0.8)
+            pts.append((w, e, name, setting, len(rs)))
+    if pts:
+        cost = np.array([p[0] for p in pts])
+        err = np.array([p[1] for p in pts])
+        front = pareto_front(cost, err)
+        order = sorted(front, key=lambda i: cost[i])
+        ax.plot(cost[order], 100 * err[order], "k--", lw=1, label="Pareto front")
+        for i in order:
+            lab = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in pts[i][3].items())
+            ax.annotate(lab, (cost[i], 100 * err[i]), fontsize=6, xytext=(3, 3), textcoords="offset points")
+    for name, color in (("resolution", "C0"), ("courant", "C1"), ("tolerance", "C2"), ("ensemble", "C3")):
+        ax.plot([], [], "o", color=color, label=f"sweep: {name}")
+    ax.plot([], [], "ko", label="implicit (filled)")
+    ax.plot([], [], "ks", mfc="none", label="explicit (open)")
+    ax.set(xscale="log", xlabel="wall-clock [s] (one core, shared machine)",
+           ylabel="largest relative front error up to T = 3 [%]",
+           title="Square dam break: front error against cost (completed runs)")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(figdir / "tradeoff_square.png", dpi=90)
+    plt.close(fig)
+    return pts
+
+
+def recommendations(pts, targets=(0.10, 0.125, 0.15, 0.20, 0.25)):
+    lines = [("| front error at most | cheapest setting whose every run completed | its error (median) | "
+             "wall-clock [s] (median) |"), "|---|---|---|---|"]
+    for t in targets:
+        ok = [p for p in pts if p[1] <= t]
+        if not ok:
+            lines.append(f"| {100 * t:.1f}% | none of the sweeps | - | - |")
+            continue
+        w, e, name, keys, n = min(ok, key=lambda p: p[0])
+        lab = ", ".join(f"{k}={v}" for k, v in keys.items())
+        lines.append(f"| {100 * t:.1f}% | {lab} (sweep {name}, {n} of {n} runs completed) | {100 * e:.1f}% | {w:.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+def resolution_table(rows):
+    by = ["numerics.dx", "numerics.scheme", "numerics.operators"]
+    out = [("| dx | scheme | operators | status | wall-clock [s] | steps | iterations/step | front error | "
+           "height error |"), "|---|---|---|---|---|---|---|---|---|"]
+    for key, rs in groups(rows, by).items():
+        r = rs[0]
+        fe, he = number(r.get("exp_front_max_relative")), number(r.get("exp_height_max_relative"))
+        dx = f"a/{A / number(key[0]):.0f}"
+        out.append(f"| {dx} | {key[1]} | {key[2]} | {r['status']} | {number(r['wall_clock_s']):.0f} | {r['steps']} | "
+                   f"{number(r['iterations_per_step']):.1f} | "
+                   f"{'-' if not np.isfinite(fe) else f'{100 * fe:.1f}%'} | "
+                   f"{'-' if not np.isfinite(he) else f'{100 * he:.1f}%'} |")
+    return "\n".join(out) + "\n"
+
+
+def zhou_table(rows):
+    out = [("| dx [m] | scheme | status | reached t [s] | wall-clock [s] | iterations/step | H1 RMS | H2 RMS | "
+           "rise error | peak error |"), "|---|---|---|---|---|---|---|---|---|---|"]
+    for key, rs in groups(rows, ["numerics.dx", "numerics.scheme"]).items():
+        r = rs[0]
+
+        def f(k, fmt="{:.3f}", r=r):
+            v = number(r.get(k))
+            return fmt.format(v) if np.isfinite(v) else "-"
+        out.append(f"| {key[0]} | {key[1]} | {r['status']} | {number(r['final_time']):.2f} | "
+                   f"{number(r['wall_clock_s']):.0f} | {number(r['iterations_per_step']):.1f} | {f('exp_H1_rms')} | "
+                   f"{f('exp_H2_rms')} | {f('exp_P_rise_error', '{:.2f}')} | {f('exp_P_peak_error', '{:.2f}')} |")
+    return "\n".join(out) + "\n"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", default=str(ROOT / "runs" / "sweeps"))
+    args = ap.parse_args()
+    base = Path(args.runs)
+    figdir = HERE / "figures"
+    figdir.mkdir(exist_ok=True)
+
+    parts = ["<!-- generated by docs/sweeps/report.py from runs/sweeps/*/sweep.csv; do not edit -->\n"]
+    for name, by, label in (
+            ("ensemble", ["physics.artificial_viscosity", "numerics.scheme", "physics.pressure_floor"],
+             "Artificial viscosity and the pressure floor (a/20, C default, 4 seeds)"),
+            ("courant", ["numerics.scheme", "numerics.courant"], "Courant number (a/20, 3 seeds)"),
+            ("h_over_dx", ["numerics.scheme", "numerics.h_over_dx"], "Support radius h/dx (a/20, 3 seeds)"),
+            ("disorder", ["numerics.scheme", "numerics.disorder"], "Initial lattice disorder, fraction of dx (a/20, 2 seeds)"),
+            ("inviscid", ["numerics.scheme"], "Inviscid: nu = 0, c_a = 0 (a/20, 3 seeds)"),
+            ("coarse", ["numerics.scheme"], "Very coarse column: 10 particles per height (a/10, 3 seeds)"),
+            ("small_dt", ["numerics.scheme", "numerics.courant"], "Very small time steps (a/20)")):
+        rows = read(base, name)
+        if rows:
+            parts.append(stability_table(rows, by, label))
+    courant = read(base, "courant")
+    if courant:
+        ls = largest_stable(courant)
+        parts.append("Largest Courant number below which every run completed: "
+                     + ", ".join(f"{k} {v:g}" for k, v in ls.items()) + ".\n")
+    (ROOT / "docs" / "stability_tables.md").write_text("\n".join(parts))
+
+    pts = tradeoff_figure(base, figdir)
+    t = ["<!-- generated by docs/sweeps/report.py from runs/sweeps/*/sweep.csv; do not edit -->\n",
+         "![front error against cost](sweeps/figures/tradeoff_square.png)\n"]
+    res = read(base, "resolution")
+    if res:
+        t.append("### Resolution x scheme x operators (square dam break, T = 3)\n\n" + resolution_table(res))
+    tol = read(base, "tolerance")
+    if tol:
+        t.append(stability_table(tol, ["numerics.tolerance"], "Implicit loop tolerance (a/20)"))
+    if courant:
+        t.append(stability_table(courant, ["numerics.scheme", "numerics.courant"], "Courant number (a/20, 3 seeds)"))
+    z = read(base, "zhou")
+    if z:
+        t.append("### Zhou et al. (coarse resolutions, to t = 2 s)\n\n" + zhou_table(z))
+    t.append("### Recommendation (square dam break, from the runs above)\n\n" + recommendations(pts))
+    (ROOT / "docs" / "tradeoff_tables.md").write_text("\n".join(t))
+    print("wrote docs/stability_tables.md, docs/tradeoff_tables.md, docs/sweeps/figures/tradeoff_square.png")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,70 @@
+"""Anderson mixing of the implicit loop (sph/acceleration.py)."""
+import numpy as np
+
+from sph.acceleration import AndersonMixer
+
+
+def iterations(mixer, G, x0, tol=1e-10, limit=5000):
+    x = x0
+    for k in range(1, limit + 1):
+        gx = G(x)
+        if np.linalg.norm(gx - x) < tol:
+            return k, gx
+        x = mixer.update(x, gx)
+    return limit, x
+
+
+def test_depth_zero_is_the_papers_relaxation():
+    G = lambda x: 0.5 * x + 1.0  # noqa: E731
+    m = AndersonMixer(depth=0, beta=0.4)
+    x = np.array([3.0, -1.0])
+    np.testing.assert_allclose(m.update(x, G(x)), x + 0.4 * (G(x) - x))
+
+
+def test_anderson_converges_on_a_linear_map_in_far_fewer_iterations():
+    rng = np.random.default_rng(1)
+    n = 40
+    Q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    M = Q @ np.diag(np.linspace(-0.9, 0.95, n)) @ Q.T  # contraction, spectral radius 0.95
+    b = rng.normal(size=n)
+    G = lambda x: M @ x + b  # noqa: E731
+    exact = np.linalg.solve(np.eye(n) - M, b)
+    k_relax, x_relax = iterations(AndersonMixer(depth=0, beta=0.4), G, np.zeros(n))
+    k_and, x_and = iterations(AndersonMixer(depth=5, beta=0.4), G, np.zeros(n))
+    np.testing.assert_allclose(x_and, exact, atol=1e-8)
+    assert k_relax < 5000 and k_and * 4 < k_relax
+
+
+def test_anderson_solves_a_nonlinear_fixed_point():
+    G = lambda x: np.cos(x)  # noqa: E731  x = cos x
+    k, x = iterations(AndersonMixer(depth=2, beta=1.0), G, np.array([1.0]))
+    assert abs(x[0] - 0.7390851332151607) < 1e-9 and k < 12
+
+
+def test_anderson_reaches_the_relaxations_fixed_point_in_fewer_passes():
+    """The implicit step with numerics.acceleration = "anderson" converges to the
+    state the paper's relaxation converges to (tight tolerance), in fewer passes."""
+    from pathlib import Path
+
+    from sph.particles import scene_particles
+    from sph.scene import load_scene
+    from sph.stepping import State, Stepper
+
+    scene_file = Path(__file__).resolve().parents[1] / "cases" / "martin_moyce_square.toml"
+    out = {}
+    for acc in ("none", "anderson"):
+        scene = load_scene(scene_file, overrides=["numerics.dx=0.0057", "numerics.tolerance=1e-7",
+                                                  "numerics.max_iterations=200", f"numerics.acceleration={acc}"])
+        ps = scene_particles(scene)
+        st = Stepper(scene, ps)
+        s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
+        passes = 0
+        for _ in range(15):
+            s, rep = st.step(s, 2e-3)
+            passes += rep.iterations
+        out[acc] = (s, passes)
+    (a, na), (b, nb) = out["none"], out["anderson"]
+    u_scale = np.abs(a.velocity).max()
+    np.testing.assert_allclose(b.velocity, a.velocity, atol=1e-4 * u_scale)
+    np.testing.assert_allclose(b.positions, a.positions, atol=1e-6 * 0.057)
+    assert nb * 2 < na, (na, nb)
