@@ -39,7 +39,7 @@ class Geometry:
         return ~self.dry
 
 
-def build_geometry(positions, kind, volumes, normals, params, frozen=None):
+def build_geometry(positions, kind, volumes, normals, params, frozen=None, submerged=None):
     """Geometry at ``positions`` for particles of the given kinds, volumes and wall
     normals (into the fluid; zero for fluid particles).
 
@@ -47,6 +47,8 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None):
     surface, surface normals) is kept instead of detected anew: the implicit
     iterations of one step share the classification of its first pass, so that
     a flag flipping between iterations cannot stop the loop from converging.
+    submerged: per wall particle, its fluid neighbours in a tank full of still
+    water (sph.surface.submerged_counts), the reference of the contact-line test.
     """
     kcode = kernel_code(params.kernel)
     nb_all = find_neighbours(positions, params.h)
@@ -54,7 +56,7 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None):
     if frozen is None:
         w_all, _ = _kernel_arrays(nb_all.r, params.h, kcode)
         dry, contact = dry_walls(nb_all, volumes, w_all, is_wall, normals, params.thresholds, params.h,
-                                 params.h / params.h_over_dx, params.kernel)
+                                 params.h / params.h_over_dx, params.kernel, submerged)
     else:
         dry, contact = frozen.dry, frozen.contact
     nb = restrict(nb_all, ~dry) if dry.any() else nb_all

@@ -30,6 +30,7 @@ from .physics import (effective_viscosity, sps_acceleration, viscous_acceleratio
                       viscous_laplacian_coefficients)
 from .acceleration import AndersonMixer
 from .pressure import pressure_rhs, solve_pressure
+from .surface import submerged_counts
 from .shifting import limit_to_walls, shift_vectors, taylor_correct
 
 
@@ -108,6 +109,9 @@ class Stepper:
         self.particles = particles
         n, ph, f = scene.numerics, scene.physics, scene.fluid
         self.params = geometry_params(scene)
+        # the contact-line reference of each wall particle: its neighbours in a full tank
+        self.submerged = submerged_counts(particles.positions, particles.kind == WALL, scene.tank.length,
+                                          scene.tank.height, n.dx, n.h)
         self.kind = particles.kind
         self.fluid = particles.kind == FLUID
         self.wall = particles.kind == WALL
@@ -267,7 +271,8 @@ class Stepper:
     def geometry(self, positions, frozen=None):
         if self.closed_classification is not None:
             frozen = self.closed_classification
-        return build_geometry(positions, self.kind, self.volumes, self.normals, self.params, frozen)
+        return build_geometry(positions, self.kind, self.volumes, self.normals, self.params, frozen,
+                              self.submerged)
 
     # --- the step ---------------------------------------------------------------
     def _pack(self, r, u, dt):

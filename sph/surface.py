@@ -87,16 +87,38 @@ def corner_fluid_count(h_over_dx):
     return int(np.sum((i + 0.5) ** 2 + (j + 0.5) ** 2 < h_over_dx**2))
 
 
-def dry_walls(nb, volumes, w, is_wall, normals, thresholds, h, dx, kernel="quadratic"):
+def submerged_counts(positions, is_wall, length, height, dx, h):
+    """Per wall particle: the fluid neighbours it would have in a tank full of still
+    water (fluid at the cell centres ((i + 1/2) dx, (j + 1/2) dx) inside
+    [0, length] x [0, height]); 0 for fluid particles. Unlike bed_fluid_count this
+    knows that the support of a wall particle near a corner is cut by the other wall."""
+    counts = np.zeros(len(positions), dtype=np.int64)
+    m = int(np.ceil(h / dx)) + 1
+    nx, ny = int(round(length / dx)), int(round(height / dx))
+    for k in np.nonzero(is_wall)[0]:
+        ci, cj = int(np.floor(positions[k, 0] / dx)), int(np.floor(positions[k, 1] / dx))
+        i = np.arange(max(ci - m, 0), min(ci + m + 1, nx))
+        j = np.arange(max(cj - m, 0), min(cj + m + 1, ny))
+        xi, yj = np.meshgrid((i + 0.5) * dx, (j + 0.5) * dx)
+        counts[k] = int(np.sum((xi - positions[k, 0]) ** 2 + (yj - positions[k, 1]) ** 2 < h * h))
+    return counts
+
+
+def dry_walls(nb, volumes, w, is_wall, normals, thresholds, h, dx, kernel="quadratic", submerged=None):
     """Criterion (d): wall particles outside the fluid (dry), and wet wall
-    particles at a contact line (contact): (dry, contact) masks."""
+    particles at a contact line (contact): (dry, contact) masks.
+
+    submerged: per wall particle, its fluid neighbours under still water
+    (:func:`submerged_counts`); without it a wall particle is compared with a bed
+    particle, and a corner particle (diagonal normal) with a corner's quarter."""
     _, _, rel_det = kernel_moments(nb.offsets, nb.indices, w, nb.e, volumes, self_weight(h, kernel))
     fluid_neighbours = count_in(nb.offsets, nb.indices, ~is_wall)
     dry = is_wall & ((rel_det < thresholds.b1_det) | (fluid_neighbours == 0))
     # under water a corner particle (diagonal normal) has a quarter of the fluid
     # support, a wall particle half of it: the contact test compares with its own
-    corner = (normals[:, 0] != 0.0) & (normals[:, 1] != 0.0)
-    submerged = np.where(corner, corner_fluid_count(h / dx), bed_fluid_count(h / dx))
+    if submerged is None:
+        corner = (normals[:, 0] != 0.0) & (normals[:, 1] != 0.0)
+        submerged = np.where(corner, corner_fluid_count(h / dx), bed_fluid_count(h / dx))
     contact = is_wall & ~dry & (fluid_neighbours < thresholds.contact_fraction * submerged)
     return dry, contact
 

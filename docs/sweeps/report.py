@@ -26,6 +26,8 @@ ROOT = HERE.parents[1]
 A = 0.057
 T_SCALE = np.sqrt(9.81 / A)  # t sqrt(g/a) of the square column
 SEED_KEYS = ("numerics.seed", "numerics.disorder")
+SWEEP_COLORS = (("resolution", "C0"), ("courant", "C1"), ("tolerance", "C2"), ("ensemble", "C3"),
+                ("acceleration", "C4"))
 
 
 def read(base, name):
@@ -103,7 +105,7 @@ def tradeoff_figure(base, figdir):
     fig, ax = plt.subplots(figsize=(8, 5.5))
     pts = []  # one per setting (seeds pooled): median cost and error, only if every seed completed
     styles = {"implicit": "o", "explicit": "s"}
-    for name, color in (("resolution", "C0"), ("courant", "C1"), ("tolerance", "C2"), ("ensemble", "C3")):
+    for name, color in SWEEP_COLORS:
         rows = read(base, name)
         by = [k for k in grid_keys(rows) if k not in SEED_KEYS]
         for key, rs in (groups(rows, by).items() if rows else ()):
@@ -125,7 +127,7 @@ def tradeoff_figure(base, figdir):
         for i in order:
             lab = ", ".join(f"{k.split('.')[-1]}={v}" for k, v in pts[i][3].items())
             ax.annotate(lab, (cost[i], 100 * err[i]), fontsize=6, xytext=(3, 3), textcoords="offset points")
-    for name, color in (("resolution", "C0"), ("courant", "C1"), ("tolerance", "C2"), ("ensemble", "C3")):
+    for name, color in SWEEP_COLORS:
         ax.plot([], [], "o", color=color, label=f"sweep: {name}")
     ax.plot([], [], "ko", label="implicit (filled)")
     ax.plot([], [], "ks", mfc="none", label="explicit (open)")
@@ -201,7 +203,7 @@ def main():
             ("disorder", ["numerics.scheme", "numerics.disorder"], "Initial lattice disorder, fraction of dx (a/20, 2 seeds)"),
             ("inviscid", ["numerics.scheme"], "Inviscid: nu = 0, c_a = 0 (a/20, 3 seeds)"),
             ("coarse", ["numerics.scheme"], "Very coarse column: 10 particles per height (a/10, 3 seeds)"),
-            ("small_dt", ["numerics.scheme", "numerics.courant"], "Very small time steps (a/20)")):
+            ("small_dt", ["numerics.scheme", "numerics.courant"], "Very small time steps (a/10)")):
         rows = read(base, name)
         if rows:
             parts.append(stability_table(rows, by, label))
@@ -218,6 +220,10 @@ def main():
     res = read(base, "resolution")
     if res:
         t.append("### Resolution x scheme x operators (square dam break, T = 3)\n\n" + resolution_table(res))
+    acc = read(base, "acceleration")
+    if acc:
+        t.append(stability_table(acc, ["numerics.acceleration", "numerics.tolerance"],
+                                 "Implicit loop: the paper's relaxation against Anderson mixing (a/20)"))
     tol = read(base, "tolerance")
     if tol:
         t.append(stability_table(tol, ["numerics.tolerance"], "Implicit loop tolerance (a/20)"))
