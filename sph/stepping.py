@@ -111,7 +111,7 @@ class Stepper:
         self.params = geometry_params(scene)
         # the contact-line reference of each wall particle: its neighbours in a full tank
         self.submerged = submerged_counts(particles.positions, particles.kind == WALL, scene.tank.length,
-                                          scene.tank.height, n.dx, n.h)
+                                          scene.tank.height, n.h, n.h_over_dx)
         self.kind = particles.kind
         self.fluid = particles.kind == FLUID
         self.wall = particles.kind == WALL

@@ -73,11 +73,13 @@ def self_weight(h, kernel="quadratic"):
 
 
 def bed_fluid_count(h_over_dx):
-    """Fluid particles in the support of a wall particle under still water
-    (fluid at the cell centres (i dx, (j + 1/2) dx), j >= 0)."""
+    """Fluid particles in the support of a wall particle under still water: the
+    wall particles sit at the cell corners (i dx, 0), the fluid at the cell centres
+    ((i + 1/2) dx, (j + 1/2) dx), j >= 0. (Counting the fluid at (i dx, (j + 1/2) dx)
+    instead gives the same 8 at h/dx = 2.5 but 13 instead of 16 at h/dx = 3.)"""
     m = int(np.ceil(h_over_dx)) + 1
-    i, j = np.meshgrid(np.arange(-m, m + 1), np.arange(m + 1))
-    return int(np.sum(i**2 + (j + 0.5) ** 2 < h_over_dx**2))
+    i, j = np.meshgrid(np.arange(-m, m), np.arange(m + 1))
+    return int(np.sum((i + 0.5) ** 2 + (j + 0.5) ** 2 < h_over_dx**2))
 
 
 def corner_fluid_count(h_over_dx):
@@ -87,21 +89,23 @@ def corner_fluid_count(h_over_dx):
     return int(np.sum((i + 0.5) ** 2 + (j + 0.5) ** 2 < h_over_dx**2))
 
 
-def submerged_counts(positions, is_wall, length, height, dx, h):
-    """Per wall particle: the fluid neighbours it would have in a tank full of still
-    water (fluid at the cell centres ((i + 1/2) dx, (j + 1/2) dx) inside
-    [0, length] x [0, height]); 0 for fluid particles. Unlike bed_fluid_count this
-    knows that the support of a wall particle near a corner is cut by the other wall."""
-    counts = np.zeros(len(positions), dtype=np.int64)
-    m = int(np.ceil(h / dx)) + 1
-    nx, ny = int(round(length / dx)), int(round(height / dx))
+def submerged_counts(positions, is_wall, length, height, h, h_over_dx, resolution=16):
+    """Per wall particle: the fluid neighbours it would have under still water,
+    as the bed count (bed_fluid_count) scaled by the part of its support inside the
+    tank [0, length] x [0, height] relative to a bed particle's half disc; 0 for
+    fluid particles. A corner particle gets a quarter-disc's worth, a wall particle
+    within h of a corner the part the other wall leaves. By area, not by lattice
+    sites, so that a lattice that does not fit the tank does not raise it."""
+    t = (np.arange(2 * resolution) + 0.5) / resolution - 1.0  # points in [-1, 1]^2 (units of h)
+    px, py = np.meshgrid(t, t)
+    disc = px**2 + py**2 < 1.0
+    half = np.count_nonzero(disc & (py > 0))
+    out = np.zeros(len(positions))
     for k in np.nonzero(is_wall)[0]:
-        ci, cj = int(np.floor(positions[k, 0] / dx)), int(np.floor(positions[k, 1] / dx))
-        i = np.arange(max(ci - m, 0), min(ci + m + 1, nx))
-        j = np.arange(max(cj - m, 0), min(cj + m + 1, ny))
-        xi, yj = np.meshgrid((i + 0.5) * dx, (j + 0.5) * dx)
-        counts[k] = int(np.sum((xi - positions[k, 0]) ** 2 + (yj - positions[k, 1]) ** 2 < h * h))
-    return counts
+        x, y = positions[k, 0] + h * px, positions[k, 1] + h * py
+        inside = disc & (x > 0) & (x < length) & (y > 0) & (y < height)
+        out[k] = bed_fluid_count(h_over_dx) * np.count_nonzero(inside) / half
+    return out
 
 
 def dry_walls(nb, volumes, w, is_wall, normals, thresholds, h, dx, kernel="quadratic", submerged=None):
