@@ -20,7 +20,6 @@ from fem_reference.compare import relative_errors
 from fem_reference.geometry import rectangle_mesh
 from fem_reference.poisson import solve_poisson
 
-from .geometry import build_geometry, geometry_params
 from .output import atomic_write_text, write_particles_vtu
 from .particles import FLUID, scene_particles
 from .pressure import pressure_rhs, solve_pressure
@@ -57,8 +56,10 @@ def fem_reference_for(scene, mesh_size=None, refine_levels=6):
 
 def first_step_pressure(scene, dt=1e-3):
     """Particles, geometry, first-step pressure and solve info of a scene at rest."""
+    from .stepping import Stepper
+
     ps = scene_particles(scene)
-    geom = build_geometry(ps.positions, ps.kind, ps.volumes, ps.normals, geometry_params(scene))
+    geom = Stepper(scene, ps).geometry(ps.positions)  # the solver's own classification
     g = np.asarray(scene.fluid.gravity, dtype=float)
     u_star = np.where(geom.dry[:, None], 0.0, dt * g)
     rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), scene.fluid.density, dt)

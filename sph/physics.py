@@ -40,7 +40,7 @@ def viscous_laplacian_coefficients(geom, volumes, kernel):
 
 
 @njit(cache=True, parallel=True)
-def _viscous(offsets, indices, psi, u, nu, nu_slip, slip_wall, normals):
+def _viscous(offsets, indices, psi, u, nu, nu_slip, slip_wall, normals, slip):
     n = u.shape[0]
     out = np.zeros((n, 2))
     for i in prange(n):
@@ -52,6 +52,8 @@ def _viscous(offsets, indices, psi, u, nu, nu_slip, slip_wall, normals):
             duy = u[j, 1] - u[i, 1]
             ax += psi[k] * dux
             ay += psi[k] * duy
+            if not slip:
+                continue
             if slip_wall[j]:
                 un = dux * normals[j, 0] + duy * normals[j, 1]
                 sx += psi[k] * un * normals[j, 0]
@@ -72,10 +74,11 @@ def viscous_acceleration(geom, psi, velocity, nu_eff, nu_slip=None, slip_wall=No
     sees a wall neighbour j as moving with particle i along the wall:
     u~_j - u_i = ((u_j - u_i) . n_j) n_j."""
     n = velocity.shape[0]
-    if nu_slip is None:
+    slip = nu_slip is not None
+    if not slip:
         nu_slip, slip_wall, normals = np.zeros(n), np.zeros(n, np.bool_), np.zeros((n, 2))
     return _viscous(geom.nb.offsets, geom.nb.indices, psi, np.ascontiguousarray(velocity), nu_eff,
-                    nu_slip, slip_wall, np.ascontiguousarray(normals))
+                    nu_slip, slip_wall, np.ascontiguousarray(normals), slip)
 
 
 def sps_acceleration(geom, velocity, dx, c_s, c_v):

@@ -24,15 +24,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .acceleration import AndersonMixer
 from .geometry import build_geometry, geometry_params
 from .particles import FLUID, WALL, WALL_IDS
-from .physics import (effective_viscosity, sps_acceleration, viscous_acceleration,
-                      viscous_laplacian_coefficients)
-from .acceleration import AndersonMixer
+from .physics import (
+    effective_viscosity,
+    sps_acceleration,
+    viscous_acceleration,
+    viscous_laplacian_coefficients,
+)
 from .pressure import pressure_rhs, solve_pressure
-from .surface import submerged_counts
 from .shifting import limit_to_walls, shift_vectors, taylor_correct
-
+from .surface import submerged_counts
 
 ANDERSON_DEPTH = 3  # iterates kept by numerics.acceleration = "anderson"
 
@@ -109,7 +112,8 @@ class Stepper:
         self.particles = particles
         n, ph, f = scene.numerics, scene.physics, scene.fluid
         self.params = geometry_params(scene)
-        # the contact-line reference of each wall particle: its neighbours in a full tank
+        # the contact-line reference of each wall particle: its fluid neighbours under
+        # still water, from the part of its support inside the tank
         self.submerged = submerged_counts(particles.positions, particles.kind == WALL, scene.tank.length,
                                           scene.tank.height, n.h, n.h_over_dx)
         self.kind = particles.kind
