@@ -35,7 +35,7 @@ def main():
     ap.add_argument("--preconditioners", nargs="+", default=list(PRECONDITIONERS))
     args = ap.parse_args()
     case(1000)  # compile / load the numba cache outside the timings
-    print("| fluid N | unknowns | geometry [s] | assembly [s] | preconditioner | setup [s] | solve [s] | GMRES its |")
+    print("| fluid N | unknowns | geometry [s] | assembly [s] | preconditioner | setup [s] | solve [s] | preconditioner applications |")
     print("|---|---|---|---|---|---|---|---|")
     for size in args.sizes:
         ps, params = case(int(size))

@@ -8,7 +8,7 @@ it skips --warmup steps (so that the flow has developed and the implicit loop do
 its usual number of passes), then times --steps steps and prints particles, mean
 iterations per step and the time per iteration split into neighbours (search and
 dry-wall restriction), operators (B1, B2, psi, wall gradients), surface detection,
-assembly, solve (preconditioner and GMRES), and the rest (predictor, corrector,
+assembly, solve (preconditioner and BiCGSTAB/GMRES), and the rest (predictor, corrector,
 viscous and shifting terms, bookkeeping), then microseconds per particle and
 iteration and the wall-clock per simulated second.
 
@@ -91,26 +91,30 @@ def measure(scene, steps, warmup=100):
     threads = configure_threads(ps.n, scene.numerics.threads)
     s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
     s, _, _ = advance(st, s, max(warmup, 2))
+    builds = st.preconditioner.get("builds", 0)
     with phase_timers() as seconds:
         t0 = time.perf_counter()
         s, its, sim = advance(st, s, steps)
         wall = time.perf_counter() - t0
+    builds = st.preconditioner.get("builds", 0) - builds
     per_it = {k: 1e3 * v / its for k, v in seconds.items()}
     per_it["rest"] = 1e3 * wall / its - sum(per_it.values())
     return {"fluid": int(st.fluid.sum()), "all": ps.n, "steps": steps, "iterations": its / steps,
             "ms_per_iteration": per_it, "us_per_particle_iteration": 1e6 * wall / its / ps.n,
-            "wall_per_sim_s": wall / sim, "threads": threads, "t_start": s.time - sim}
+            "wall_per_sim_s": wall / sim, "threads": threads, "t_start": s.time - sim,
+            "builds_per_step": builds / steps}
 
 
 def table(rows):
     head = ("| scheme | fluid N | from t [s] | steps | iterations/step | " + " | ".join(f"{k} [ms/it]" for k in
-            (*PHASES, "rest")) + " | us per particle-iteration | wall-clock per simulated s | threads |")
+            (*PHASES, "rest")) + " | us per particle-iteration | wall-clock per simulated s | threads | ILU builds/step |")
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     for name, r in rows:
         ph = " | ".join(f"{r['ms_per_iteration'][k]:.2f}" for k in (*PHASES, "rest"))
         print(f"| {name} | {r['fluid']} | {r['t_start']:.3f} | {r['steps']} | {r['iterations']:.1f} | {ph} | "
-              f"{r['us_per_particle_iteration']:.2f} | {r['wall_per_sim_s']:.0f} s | {r['threads']} |", flush=True)
+              f"{r['us_per_particle_iteration']:.2f} | {r['wall_per_sim_s']:.0f} s | {r['threads']} | "
+              f"{r['builds_per_step']:.2f} |", flush=True)
 
 
 def scaling(sizes, sets):

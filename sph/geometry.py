@@ -51,17 +51,18 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
     water (sph.surface.submerged_counts), the reference of the contact-line test.
     """
     kcode = kernel_code(params.kernel)
-    nb_all = find_neighbours(positions, params.h)
     is_wall = kind == WALL
     if frozen is None:
+        nb_all = find_neighbours(positions, params.h)
         w_all, _ = _kernel_arrays(nb_all.r, params.h, kcode)
         dry, contact = dry_walls(nb_all, volumes, w_all, is_wall, normals, params.thresholds, params.h,
                                  params.h / params.h_over_dx, params.kernel, submerged)
-    else:
+        nb = restrict(nb_all, ~dry) if dry.any() else nb_all
+    else:  # the dry walls are known: search the wet particles only
         dry, contact = frozen.dry, frozen.contact
-    nb = restrict(nb_all, ~dry) if dry.any() else nb_all
-    w, _ = _kernel_arrays(nb.r, params.h, kcode)
-    ops = build_operators(nb, volumes, params.scheme, params.weight, params.kernel)
+        nb = find_neighbours(positions, params.h, active=~dry)
+    w, dw = _kernel_arrays(nb.r, params.h, kcode)
+    ops = build_operators(nb, volumes, params.scheme, params.weight, params.kernel, kernel_values=(w, dw))
     if frozen is None:
         paper = params.scheme == "consistent" and params.weight == "paper"
         detector = ops if paper else build_operators(nb, volumes, "consistent", "paper", params.kernel)

@@ -95,21 +95,23 @@ class Operators:
         return out.reshape(f.shape)
 
 
-def pair_weights(nb, kernel="quadratic", weight="paper"):
-    """(W_ij, dW/dr_ij, phi_ij) for every pair of ``nb``."""
+def pair_weights(nb, kernel="quadratic", weight="paper", kernel_values=None):
+    """(W_ij, dW/dr_ij, phi_ij) for every pair of ``nb``; kernel_values: (W, dW/dr)
+    of the pairs if already computed."""
     _check_choice("weight", weight, WEIGHTS)
-    w, dw = _kernel_arrays(nb.r, nb.h, kernel_code(kernel))
+    w, dw = _kernel_arrays(nb.r, nb.h, kernel_code(kernel)) if kernel_values is None else kernel_values
     if weight == "fm11":
         return w, dw, dw
     phi = np.divide(w, nb.r, out=np.zeros_like(w), where=nb.r > 0.0)
     return w, dw, phi
 
 
-def build_operators(nb, volumes, scheme="consistent", weight="paper", kernel="quadratic"):
-    """Operator coefficients for neighbour lists ``nb`` and particle volumes."""
+def build_operators(nb, volumes, scheme="consistent", weight="paper", kernel="quadratic", kernel_values=None):
+    """Operator coefficients for neighbour lists ``nb`` and particle volumes
+    (kernel_values: see :func:`pair_weights`)."""
     _check_choice("scheme", scheme, SCHEMES)
     volumes = np.ascontiguousarray(volumes, dtype=np.float64)
-    _, dw, phi = pair_weights(nb, kernel, weight)
+    _, dw, phi = pair_weights(nb, kernel, weight, kernel_values)
     m, n = nb.n_pairs, nb.n
     g = np.empty((m, 2))
     psi = np.empty(m)
@@ -138,21 +140,23 @@ def _standard_coefficients(indices, r, e, volumes, dw, g, psi):
 
 
 @njit(cache=True, inline="always")
-def _det3(c):
-    return (c[0, 0] * (c[1, 1] * c[2, 2] - c[1, 2] * c[2, 1])
-            - c[0, 1] * (c[1, 0] * c[2, 2] - c[1, 2] * c[2, 0])
-            + c[0, 2] * (c[1, 0] * c[2, 1] - c[1, 1] * c[2, 0]))
+def _det3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
+    return (a00 * (a11 * a22 - a12 * a21)
+            - a01 * (a10 * a22 - a12 * a20)
+            + a02 * (a10 * a21 - a11 * a20))
 
 
 @njit(cache=True, parallel=True)
 def _consistent_coefficients(offsets, indices, r, e, volumes, phi, tol1, tol2,
                              B1, B2, g, psi, valid, valid_gradient):
+    # scalars only inside the particle loop: a small array allocated per particle in a
+    # parallel loop costs as much as the arithmetic
     n = offsets.shape[0] - 1
     for i in prange(n):
         lo, hi = offsets[i], offsets[i + 1]
         # A = sum V phi r e e;  T[l, cd] = sum V phi r^2 e_l q_cd, q = (xx, xy, yy)
         a00 = a01 = a11 = 0.0
-        t = np.zeros((2, 3))
+        t00 = t01 = t02 = t10 = t11 = t12 = 0.0
         for k in range(lo, hi):
             if r[k] == 0.0:
                 continue
@@ -163,12 +167,12 @@ def _consistent_coefficients(offsets, indices, r, e, volumes, phi, tol1, tol2,
             a11 += w * r[k] * ey * ey
             w2 = w * r[k] * r[k]
             q0, q1, q2 = ex * ex, ex * ey, ey * ey
-            t[0, 0] += w2 * ex * q0
-            t[0, 1] += w2 * ex * q1
-            t[0, 2] += w2 * ex * q2
-            t[1, 0] += w2 * ey * q0
-            t[1, 1] += w2 * ey * q1
-            t[1, 2] += w2 * ey * q2
+            t00 += w2 * ex * q0
+            t01 += w2 * ex * q1
+            t02 += w2 * ex * q2
+            t10 += w2 * ey * q0
+            t11 += w2 * ey * q1
+            t12 += w2 * ey * q2
         det_a = a00 * a11 - a01 * a01
         half_trace = 0.5 * (a00 + a11)
         ok = abs(det_a) > tol1 * half_trace * half_trace and half_trace != 0.0
@@ -177,7 +181,7 @@ def _consistent_coefficients(offsets, indices, r, e, volumes, phi, tol1, tol2,
         if ok:
             b00, b01, b11 = -a11 / det_a, a01 / det_a, -a00 / det_a
         # M[ab, cd] = sum V phi q_ab (r q_cd + (B1 e) . T[:, cd])
-        m = np.zeros((3, 3))
+        m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
         if ok:
             for k in range(lo, hi):
                 if r[k] == 0.0:
@@ -187,34 +191,29 @@ def _consistent_coefficients(offsets, indices, r, e, volumes, phi, tol1, tol2,
                 v0 = b00 * ex + b01 * ey
                 v1 = b01 * ex + b11 * ey
                 q0, q1, q2 = ex * ex, ex * ey, ey * ey
-                x0 = r[k] * q0 + v0 * t[0, 0] + v1 * t[1, 0]
-                x1 = r[k] * q1 + v0 * t[0, 1] + v1 * t[1, 1]
-                x2 = r[k] * q2 + v0 * t[0, 2] + v1 * t[1, 2]
-                m[0, 0] += w * q0 * x0
-                m[0, 1] += w * q0 * x1
-                m[0, 2] += w * q0 * x2
-                m[1, 0] += w * q1 * x0
-                m[1, 1] += w * q1 * x1
-                m[1, 2] += w * q1 * x2
-                m[2, 0] += w * q2 * x0
-                m[2, 1] += w * q2 * x1
-                m[2, 2] += w * q2 * x2
-        # B2_xx M[xx,cd] + 2 B2_xy M[xy,cd] + B2_yy M[yy,cd] = delta_cd, cd = xx, xy, yy
-        c = np.empty((3, 3))
-        for cd in range(3):
-            c[cd, 0] = m[0, cd]
-            c[cd, 1] = 2.0 * m[1, cd]
-            c[cd, 2] = m[2, cd]
-        det_c = _det3(c)
-        scale = np.sqrt(np.sum(c * c) / 3.0)
+                x0 = r[k] * q0 + v0 * t00 + v1 * t10
+                x1 = r[k] * q1 + v0 * t01 + v1 * t11
+                x2 = r[k] * q2 + v0 * t02 + v1 * t12
+                m00 += w * q0 * x0
+                m01 += w * q0 * x1
+                m02 += w * q0 * x2
+                m10 += w * q1 * x0
+                m11 += w * q1 * x1
+                m12 += w * q1 * x2
+                m20 += w * q2 * x0
+                m21 += w * q2 * x1
+                m22 += w * q2 * x2
+        # B2_xx M[xx,cd] + 2 B2_xy M[xy,cd] + B2_yy M[yy,cd] = delta_cd, cd = xx, xy, yy:
+        # the 3 x 3 system C b2 = (1, 0, 1), row cd = (M[xx,cd], 2 M[xy,cd], M[yy,cd])
+        det_c = _det3(m00, 2.0 * m10, m20, m01, 2.0 * m11, m21, m02, 2.0 * m12, m22)
+        scale = np.sqrt((m00**2 + 4.0 * m10**2 + m20**2 + m01**2 + 4.0 * m11**2 + m21**2
+                         + m02**2 + 4.0 * m12**2 + m22**2) / 3.0)
         ok = ok and abs(det_c) > tol2 * scale**3
-        b2 = np.full(3, np.nan)
-        if ok:
-            for col in range(3):  # Cramer's rule, right-hand side (1, 0, 1)
-                cc = c.copy()
-                cc[0, col], cc[1, col], cc[2, col] = 1.0, 0.0, 1.0
-                b2[col] = _det3(cc) / det_c
-        c00, c01, c11 = b2[0], b2[1], b2[2]
+        c00 = c01 = c11 = np.nan
+        if ok:  # Cramer's rule
+            c00 = _det3(1.0, 2.0 * m10, m20, 0.0, 2.0 * m11, m21, 1.0, 2.0 * m12, m22) / det_c
+            c01 = _det3(m00, 1.0, m20, m01, 0.0, m21, m02, 1.0, m22) / det_c
+            c11 = _det3(m00, 2.0 * m10, 1.0, m01, 2.0 * m11, 0.0, m02, 2.0 * m12, 1.0) / det_c
         valid[i] = ok
         B1[i, 0, 0], B1[i, 0, 1], B1[i, 1, 0], B1[i, 1, 1] = b00, b01, b01, b11
         B2[i, 0, 0], B2[i, 0, 1], B2[i, 1, 0], B2[i, 1, 1] = c00, c01, c01, c11

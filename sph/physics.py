@@ -5,6 +5,8 @@ only if its coefficient is non-zero (viscosity, artificial viscosity c_a,
 turbulence "sps").
 """
 import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 from numba import njit, prange
 
 from .kernel import _kernel_arrays, kernel_code
@@ -99,4 +101,88 @@ def sps_acceleration(geom, velocity, dx, c_s, c_v):
     d_xx, d_xy, d_yy = ops.gradient(txx), ops.gradient(txy), ops.gradient(tyy)
     out = np.c_[d_xx[:, 0] + d_xy[:, 1], d_xy[:, 0] + d_yy[:, 1]]
     out[~np.isfinite(out)] = 0.0
+    return out
+
+
+# --- the implicit (backward-Euler) viscous step: numerics.viscous_step = "implicit" ---
+
+@njit(cache=True)
+def _implicit_row_lengths(offsets, indices, unknown, n_unknown):
+    lengths = np.zeros(n_unknown, dtype=np.int64)
+    for i in range(offsets.shape[0] - 1):
+        if unknown[i] >= 0:
+            c = 1  # the diagonal
+            for k in range(offsets[i], offsets[i + 1]):
+                if unknown[indices[k]] >= 0:
+                    c += 1
+            lengths[unknown[i]] = c
+    return lengths
+
+
+@njit(cache=True, parallel=True)
+def _implicit_viscous_rows(offsets, indices, psi, dt_nu, unknown, known_u, rhs, indptr, cols, vals, b):
+    """Row of particle i: u_i - dt nu_i sum_j psi_ij (u_j - u_i) = rhs_i; known u_j
+    (the walls') move to the right-hand side. Diagonal first in each row."""
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        row = unknown[i]
+        if row < 0:
+            continue
+        pos = indptr[row] + 1
+        c_i = dt_nu[i]
+        diag = 1.0
+        bx = rhs[i, 0]
+        by = rhs[i, 1]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = indices[k]
+            c = c_i * psi[k]
+            diag += c
+            if unknown[j] >= 0:
+                cols[pos] = unknown[j]
+                vals[pos] = -c
+                pos += 1
+            else:
+                bx += c * known_u[j, 0]
+                by += c * known_u[j, 1]
+        cols[indptr[row]] = row
+        vals[indptr[row]] = diag
+        b[row, 0] = bx
+        b[row, 1] = by
+
+
+def implicit_viscous_system(geom, psi, dt_nu, unknown_mask, known_velocity, rhs):
+    """CSR matrix A = I - dt nu_eff L over the particles of ``unknown_mask``, the
+    right-hand sides (M, 2) with the known particles' velocities moved over, and
+    the particle -> unknown map. L is the viscous Laplacian of
+    ``viscous_laplacian_coefficients`` (psi), dt_nu = dt nu_eff,i per particle."""
+    nb = geom.nb
+    unknown = np.full(len(unknown_mask), -1, dtype=np.int64)
+    unknown[unknown_mask] = np.arange(int(unknown_mask.sum()))
+    m = int(unknown_mask.sum())
+    lengths = _implicit_row_lengths(nb.offsets, nb.indices, unknown, m)
+    indptr = np.zeros(m + 1, dtype=np.int64)
+    np.cumsum(lengths, out=indptr[1:])
+    cols = np.empty(indptr[-1], dtype=np.int64)
+    vals = np.empty(indptr[-1])
+    b = np.empty((m, 2))
+    _implicit_viscous_rows(nb.offsets, nb.indices, psi, np.ascontiguousarray(dt_nu, dtype=np.float64),
+                           unknown, np.ascontiguousarray(known_velocity, dtype=np.float64),
+                           np.ascontiguousarray(rhs, dtype=np.float64), indptr, cols, vals, b)
+    return sp.csr_matrix((vals, cols, indptr), shape=(m, m)), b, unknown
+
+
+def implicit_viscous_predictor(geom, psi, dt_nu, fluid, u_explicit, u_known):
+    """Backward-Euler viscous predictor: the fluid velocities u* with
+
+        u*_i - dt nu_eff,i L_i(u*) = u_explicit_i     (fluid i)
+
+    where u_explicit = u^n + dt (g + the explicit terms) and the other particles
+    (walls, dry walls) keep their known velocity ``u_known`` (Dirichlet: those
+    neighbours move to the right-hand side). Both components share one sparse LU
+    factorisation. Returns the (N, 2) field: u* at fluid particles, u_known elsewhere."""
+    A, b, unknown = implicit_viscous_system(geom, psi, dt_nu, fluid, u_known, u_explicit)
+    out = np.array(u_known, dtype=np.float64)
+    if A.shape[0]:
+        lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A")
+        out[unknown >= 0] = lu.solve(b)
     return out

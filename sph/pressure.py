@@ -42,16 +42,18 @@ class SolveInfo:
 
 
 @njit(cache=True)
-def _row_lengths(offsets, indices, unknown, n_unknown):
+def _row_lengths(offsets, indices, unknown, row_of, n_rows):
     n = offsets.shape[0] - 1
-    lengths = np.zeros(n_unknown, dtype=np.int64)
+    lengths = np.zeros(n_rows, dtype=np.int64)
     for i in range(n):
-        if unknown[i] >= 0:
-            c = 1
+        if row_of[i] < 0:
+            continue
+        c = 1
+        if unknown[i] >= 0:  # a known particle's row (full systems) is the identity
             for k in range(offsets[i], offsets[i + 1]):
                 if unknown[indices[k]] >= 0:
                     c += 1
-            lengths[unknown[i]] = c
+        lengths[row_of[i]] = c
     return lengths
 
 
@@ -59,12 +61,17 @@ LAPLACE_ROW, NEUMANN_ROW, SURFACE_ROW = 0, 1, 2
 
 
 @njit(cache=True, parallel=True)
-def _fill_rows(offsets, indices, psi, g, row_vector, row_type, unknown, known_p, rhs,
+def _fill_rows(offsets, indices, psi, g, row_vector, row_type, unknown, row_of, known_p, rhs,
                indptr, cols, vals, b):
     n = offsets.shape[0] - 1
     for i in prange(n):
-        row = unknown[i]
+        row = row_of[i]
         if row < 0:
+            continue
+        if unknown[i] < 0:  # known particle in a full system: p_i = known_p,i
+            cols[indptr[row]] = row
+            vals[indptr[row]] = 1.0
+            b[row] = known_p[i]
             continue
         pos = indptr[row] + 1
         diag = 1.0 if row_type[i] == SURFACE_ROW else 0.0
@@ -90,7 +97,7 @@ def _fill_rows(offsets, indices, psi, g, row_vector, row_type, unknown, known_p,
         b[row] = bi * scale
 
 
-def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None):
+def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full=False):
     """Row-scaled CSR matrix, right-hand side and the particle -> unknown map.
 
     rhs: (N,) right-hand side of each particle's row (fluid and wall alike);
@@ -99,6 +106,10 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None):
     delta > 0 for the extrapolated condition p_i + delta n_s . G_i(p) = 0, which
     puts p = 0 at distance delta outside the particle along its outward normal
     n_s (the outermost particles of a lattice lie dx/2 inside the surface).
+    full: one row per particle, in particle order, a known particle's row being
+    p_i = known_p,i (the unknowns are then numbered like the particles): the size
+    of the system does not change when the classification does, so a
+    preconditioner built at one time step serves the next ones.
     """
     n = kind.shape[0]
     row_type = np.where(kind == FLUID, LAPLACE_ROW, NEUMANN_ROW).astype(np.int8)
@@ -119,17 +130,18 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None):
         if candidates.size:
             is_unknown[candidates[0]] = False
     unknown = np.full(n, -1, dtype=np.int64)
-    unknown[is_unknown] = np.arange(is_unknown.sum())
+    unknown[is_unknown] = np.nonzero(is_unknown)[0] if full else np.arange(is_unknown.sum())
+    row_of = np.arange(n) if full else unknown
     known_p = np.zeros(n) if known_p is None else np.ascontiguousarray(known_p, dtype=np.float64)
     nb = geom.nb
-    lengths = _row_lengths(nb.offsets, nb.indices, unknown, int(is_unknown.sum()))
+    lengths = _row_lengths(nb.offsets, nb.indices, unknown, row_of, n if full else int(is_unknown.sum()))
     indptr = np.zeros(len(lengths) + 1, dtype=np.int64)
     np.cumsum(lengths, out=indptr[1:])
     cols = np.empty(indptr[-1], dtype=np.int64)
     vals = np.empty(indptr[-1])
     b = np.empty(len(lengths))
     _fill_rows(nb.offsets, nb.indices, geom.ops.psi, geom.boundary_g, row_vector,
-               row_type, unknown, known_p, np.ascontiguousarray(rhs, dtype=np.float64),
+               row_type, unknown, row_of, known_p, np.ascontiguousarray(rhs, dtype=np.float64),
                indptr, cols, vals, b)
     A = sp.csr_matrix((vals, cols, indptr), shape=(len(lengths), len(lengths)))
     return A, b, unknown
@@ -151,13 +163,38 @@ def _preconditioner(A, kind):
     raise ValueError(f"preconditioner: {kind!r} is not one of {', '.join(map(repr, PRECONDITIONERS))}")
 
 
-def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, reuse=None):
-    """Solve A x = b with GMRES (or a direct solve); returns x and SolveInfo.
+def _krylov(A, b, x0, M, rtol, maxiter):
+    """BiCGSTAB, then GMRES from where it stopped if it did not reach ``rtol``
+    (BiCGSTAB can break down; GMRES cannot), each within ``maxiter`` preconditioner
+    applications (two per BiCGSTAB iteration, one per GMRES one). Returns x and the
+    number of applications."""
+    count = [0]
+    apply = (lambda v: v) if M is None else M.matvec
 
-    reuse: a dict carried between solves of the same size (the passes of one
-    implicit step, whose unknowns are the same): its preconditioner, built for an
-    earlier matrix, is used again while GMRES converges with it in at most twice
-    the iterations it took fresh; otherwise a fresh one replaces it.
+    def counted(v):
+        count[0] += 1
+        return apply(v)
+
+    P = spla.LinearOperator(A.shape, counted)
+    norm_b = np.linalg.norm(b)
+    x, _ = spla.bicgstab(A, b, x0=x0, rtol=rtol, atol=0.0, maxiter=max(maxiter // 2, 1), M=P)
+    if np.all(np.isfinite(x)) and np.linalg.norm(b - A @ x) <= rtol * norm_b:
+        return x, count[0]
+    start = x if np.all(np.isfinite(x)) else x0
+    restart = min(60, maxiter)
+    x, _ = spla.gmres(A, b, x0=start, rtol=rtol, atol=0.0, restart=restart, maxiter=-(-maxiter // restart), M=P)
+    return x, count[0]
+
+
+def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, reuse=None):
+    """Solve A x = b with BiCGSTAB (GMRES where it falls short) or a direct solve;
+    returns x and SolveInfo (its ``iterations``: preconditioner applications).
+
+    reuse: a dict carried between solves of systems of the same size (the passes of
+    an implicit step and the steps after it: full systems, see :func:`assemble`):
+    its preconditioner, built for an earlier matrix, is used again. It is rebuilt
+    when the solve with it fails within three times the applications a fresh one
+    took, and before the next solve when it needed more than twice as many.
     Raises PressureSolveError when the residual does not reach ``rtol``.
     """
     t0 = time.perf_counter()
@@ -165,22 +202,20 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
     if A.shape[0] == 0 or norm_b == 0.0:
         return np.zeros(A.shape[0]), SolveInfo(0, 0.0, 0.0, 0.0, 0.0, A.shape[0], preconditioner)
     iterations = 0
+    converged = lambda x: np.linalg.norm(b - A @ x) <= max(10 * rtol, 1e-8) * norm_b  # noqa: E731
     if preconditioner == "direct":
         t1 = time.perf_counter()
         x = spla.spsolve(A.tocsc(), b)
     else:
-        def gmres(M, limit):
-            count = [0]
-            x, _ = spla.gmres(A, b, x0=x0, rtol=rtol, atol=0.0, restart=60, maxiter=limit, M=M,
-                              callback=lambda _: count.__setitem__(0, count[0] + 1), callback_type="pr_norm")
-            return x, count[0]
-
         x = None
-        if reuse is not None and reuse.get("shape") == A.shape and reuse.get("kind") == preconditioner:
+        if (reuse is not None and reuse.get("shape") == A.shape and reuse.get("kind") == preconditioner
+                and not reuse.get("stale")):
             t1 = time.perf_counter()
-            x, iterations = gmres(reuse["M"], max(2 * reuse["fresh_iterations"], 10))
-            if not np.linalg.norm(b - A @ x) <= max(10 * rtol, 1e-8) * norm_b:
+            x, iterations = _krylov(A, b, x0, reuse["M"], rtol, max(3 * reuse["fresh_iterations"], 10))
+            if not converged(x):
                 x = None
+            elif iterations > 2 * reuse["fresh_iterations"]:
+                reuse["stale"] = True
         if x is None:
             try:
                 M = _preconditioner(A, preconditioner)
@@ -188,18 +223,45 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
                 raise PressureSolveError(f"pressure preconditioner failed: {exc} "
                                          f"({preconditioner}, {A.shape[0]} unknowns)") from None
             t1 = time.perf_counter()
-            x, fresh = gmres(M, maxiter)
+            x, fresh = _krylov(A, b, x0, M, rtol, maxiter)
             iterations += fresh
             if reuse is not None:
-                reuse.update(shape=A.shape, kind=preconditioner, M=M, fresh_iterations=max(fresh, 1))
+                reuse.update(shape=A.shape, kind=preconditioner, M=M, matrix=A, fresh_iterations=max(fresh, 2),
+                             stale=False, builds=reuse.get("builds", 0) + 1)
     t2 = time.perf_counter()
     residual = float(np.linalg.norm(b - A @ x)) / norm_b
     info = SolveInfo(iterations, residual, 0.0, t1 - t0, t2 - t1, A.shape[0], preconditioner)
     if not np.isfinite(residual) or residual > max(10 * rtol, 1e-8):
         raise PressureSolveError(
             f"pressure solve did not converge: relative residual {residual:.3e} after "
-            f"{iterations} GMRES iterations ({preconditioner} preconditioner, {A.shape[0]} unknowns)")
+            f"{iterations} Krylov iterations ({preconditioner} preconditioner, {A.shape[0]} unknowns)")
     return x, info
+
+
+def reuse_state(reuse):
+    """What rebuilds a kept preconditioner exactly (for a checkpoint): the matrix it
+    was built from and the reuse counters; {} when there is none."""
+    if not reuse or "matrix" not in reuse:
+        return {}
+    A = reuse["matrix"]
+    return {"preconditioner_indptr": A.indptr, "preconditioner_indices": A.indices,
+            "preconditioner_data": A.data,
+            "preconditioner_reuse": {"kind": reuse["kind"], "fresh_iterations": int(reuse["fresh_iterations"]),
+                                     "stale": bool(reuse["stale"]), "builds": int(reuse["builds"])}}
+
+
+def restore_reuse(state):
+    """The reuse dict of :func:`solve_system` from what :func:`reuse_state` saved
+    (the preconditioner rebuilt from the same matrix: a resumed run repeats the
+    whole run's arithmetic); {} when ``state`` has none."""
+    if "preconditioner_reuse" not in state:
+        return {}
+    indptr = np.asarray(state["preconditioner_indptr"])
+    A = sp.csr_matrix((state["preconditioner_data"], state["preconditioner_indices"], indptr),
+                      shape=(len(indptr) - 1, len(indptr) - 1))
+    meta = state["preconditioner_reuse"]
+    return {"shape": A.shape, "kind": meta["kind"], "M": _preconditioner(A, meta["kind"]), "matrix": A,
+            "fresh_iterations": meta["fresh_iterations"], "stale": meta["stale"], "builds": meta["builds"]}
 
 
 def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt):
@@ -212,13 +274,23 @@ def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt):
 def solve_pressure(geom, kind, normals, rhs, known_p=None, x0=None, preconditioner="ilu",
                    rtol=1e-10, surface_distance=None, reuse=None):
     """Pressure at every particle: unknowns from the solve, the rest from ``known_p`` (or 0).
-    reuse: see solve_system (callers pass one dict per set of unknowns)."""
+    reuse: see solve_system; with it the system is a full one (:func:`assemble`), so
+    one dict serves a whole run."""
     t0 = time.perf_counter()
-    A, b, unknown = assemble(geom, kind, normals, rhs, known_p, surface_distance)
+    full = reuse is not None
+    A, b, unknown = assemble(geom, kind, normals, rhs, known_p, surface_distance, full=full)
     t1 = time.perf_counter()
-    guess = None if x0 is None else x0[unknown >= 0]
+    if x0 is None:
+        guess = None
+    elif full:
+        guess = np.where(unknown >= 0, x0, b)  # known rows: the known value
+    else:
+        guess = x0[unknown >= 0]
     x, info = solve_system(A, b, guess, preconditioner, rtol, reuse=reuse)
     info.seconds_assembly = t1 - t0
+    info.unknowns = int((unknown >= 0).sum())
+    if full:  # known rows exactly their value (a reused preconditioner couples them)
+        return np.where(unknown >= 0, x, b), info
     p = np.zeros(kind.shape[0]) if known_p is None else np.array(known_p, dtype=np.float64)
     p[unknown >= 0] = x
     return p, info

@@ -66,6 +66,14 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # and subtracts (dt/rho) G(phi) (same matrix): the explicit
                                         # projection leaves D(u) = (dt/rho)(L - D G)(p), large where
                                         # p is singular (a lid's corners; docs/cavity.md)
+    viscous_step = "explicit"           # the viscous term of the predictor: "explicit" (at u^k;
+                                        # dt <= dx^2 / (8 nu_eff)) | "implicit" (backward Euler,
+                                        # u* - dt nu_eff L(u*) = u^n + dt (g + ...), walls Dirichlet:
+                                        # no viscous time-step limit) | "implicit-pressure" (the same
+                                        # for w = u* - (dt/rho) G(p^k), the velocity after the last
+                                        # pressure force: a steady state independent of dt). The
+                                        # implicit ones: not with physics.artificial_wall = "slip";
+                                        # SPS stays explicit (docs/cavity.md)
     [physics]
     artificial_viscosity = 0.2          # c_a >= 0
     turbulence = "none"                 # "none" | "sps"
@@ -201,6 +209,7 @@ TURBULENCE_MODELS = ("none", "sps")
 SHIFTING_SURFACE_MODES = ("tangential", "full", "off")
 ARTIFICIAL_WALL_MODES = ("slip", "no-slip")
 ACCELERATIONS = ("none", "anderson")
+VISCOUS_STEPS = ("explicit", "implicit", "implicit-pressure")
 PROBE_TYPES = ("front", "height", "pressure", "wall_pressure", "divergence")
 WALLS = ("left", "right", "bottom")
 
@@ -233,7 +242,8 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
     "numerics": ("dx", "h_over_dx", "scheme", "operators", "weight", "kernel",
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
                  "startup_length", "max_dt", "min_dt", "threads", "wall_gradient",
-                 "preconditioner", "wall_condition", "disorder", "seed", "acceleration", "projections"),
+                 "preconditioner", "wall_condition", "disorder", "seed", "acceleration", "projections",
+                 "viscous_step"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
                 "blending", "shifting_surface", "wall_guard", "artificial_wall",
@@ -316,6 +326,7 @@ class Numerics:
     seed: int = 0
     acceleration: str = "none"
     projections: int = 1
+    viscous_step: str = "explicit"
 
     @property
     def h(self) -> float:
@@ -662,6 +673,11 @@ def _parse(raw: Any) -> Scene:
     surface = _parse_surface(top.table("surface", "surface"))
     if not surface.free_surface:
         _check_closed_full(tank, water)
+    if numerics.viscous_step != "explicit" and physics.artificial_wall == "slip":
+        raise SceneError("numerics.viscous_step",
+                         f"{numerics.viscous_step!r} is not implemented with physics.artificial_wall = "
+                         f"'slip': set numerics.viscous_step = 'explicit' (allowed: "
+                         f"{', '.join(map(repr, VISCOUS_STEPS))}) or physics.artificial_wall = 'no-slip'")
     output = _parse_output(top.table("output", "output"), numerics.end_time)
     probes = _parse_probes(top.raw("probes", []), tank)
     validation = _parse_validation(top.raw("validation", None, nullable=True))
@@ -724,6 +740,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     seed = t.integer("seed", 0, lo=0)
     acceleration = t.choice("acceleration", ACCELERATIONS, "none")
     projections = t.integer("projections", 1, lo=1)
+    viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
@@ -732,7 +749,7 @@ def _parse_numerics(t: _Table) -> Numerics:
                     wall_gradient=wall_gradient, preconditioner=preconditioner,
                     wall_condition=wall_condition, disorder=disorder, seed=seed,
                     acceleration=acceleration,
-                    projections=projections)
+                    projections=projections, viscous_step=viscous_step)
 
 
 def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:

@@ -7,6 +7,18 @@
 At free-surface particles the surface-normal part of dr_i is removed
 ("tangential"), or the whole shift ("off"), or kept ("full"). A shift never
 takes a particle closer to a wall than the wall margin (or than it already is).
+
+The Taylor-corrected value is held within the range of the particle's own and
+its neighbours' values (a min-max limiter): the correction interpolates the field
+to a point at most 0.2 dx away, inside the support, so it cannot make a new
+extremum. Without the bound a particle whose value is already an outlier is
+amplified: G_i(f) = sum_j g_ij f_j - f_i sum_j g_ij, and at a lopsided support
+(a free-surface particle of a thin surge tongue) the shift points away from the
+neighbours while sum_j g_ij points towards them, so f_i gains the factor
+1 - dr_i . sum_j g_ij > 1 every step (measured 1.2-1.25 at the tip of the coarse
+Zhou surge at c_a = 0.05: 5 to 41 m/s in 16 steps, the particle held in place by
+a shift as long as its own advection). With dt = C dx / U_max the factor does not
+shrink as the particle speeds up.
 """
 import numpy as np
 from numba import njit, prange
@@ -66,15 +78,36 @@ def limit_to_walls(old, new, walls, margin):
     return out
 
 
-def taylor_correct(geom, field, dr):
-    """field_i + dr_i . G_i(field) for a scalar (N,) or vector (N, 2) field."""
+@njit(cache=True, parallel=True)
+def _bound_to_neighbours(offsets, indices, f, corrected):
+    """corrected_i clipped to [min, max] of f over particle i and its neighbours."""
+    n = offsets.shape[0] - 1
+    out = corrected.copy()
+    for i in prange(n):
+        lo = hi = f[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            v = f[indices[k]]
+            lo = min(lo, v)
+            hi = max(hi, v)
+        out[i] = min(max(corrected[i], lo), hi)
+    return out
+
+
+def _correct_component(geom, f, dr, bounded):
+    g = geom.ops.gradient(f)
+    g[~np.isfinite(g)] = 0.0
+    corrected = f + np.einsum("ij,ij->i", dr, g)
+    if bounded:
+        corrected = _bound_to_neighbours(geom.nb.offsets, geom.nb.indices, f, corrected)
+    return corrected
+
+
+def taylor_correct(geom, field, dr, bounded=True):
+    """field_i + dr_i . G_i(field) for a scalar (N,) or vector (N, 2) field
+    (component-wise within the neighbour range when ``bounded``)."""
     if field.ndim == 1:
-        g = geom.ops.gradient(field)
-        g[~np.isfinite(g)] = 0.0
-        return field + np.einsum("ij,ij->i", dr, g)
+        return _correct_component(geom, np.ascontiguousarray(field, dtype=np.float64), dr, bounded)
     out = field.copy()
     for c in range(field.shape[1]):
-        g = geom.ops.gradient(np.ascontiguousarray(field[:, c]))
-        g[~np.isfinite(g)] = 0.0
-        out[:, c] += np.einsum("ij,ij->i", dr, g)
+        out[:, c] = _correct_component(geom, np.ascontiguousarray(field[:, c], dtype=np.float64), dr, bounded)
     return out

@@ -24,7 +24,7 @@ import numpy as np
 from .output import (FrameWriter, ProbeWriter, load_checkpoint, save_checkpoint,
                      write_summary)
 from .particles import FLUID, WALL, scene_particles
-from .pressure import PressureSolveError
+from .pressure import PressureSolveError, restore_reuse, reuse_state
 from .probes import ProbeState, probe_values
 from .stepping import IterationError, State, Stepper
 
@@ -159,6 +159,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                       float(checkpoint["time"]), int(checkpoint["step"]))
         stats = Stats.from_state(checkpoint["stats"])
         next_out = int(checkpoint["next_output"])
+        stepper.preconditioner = restore_reuse(checkpoint)  # the same one as the whole run's
         # scheduled frames only: a last-step frame of the interrupted run is not one
         frames = FrameWriter(out, resume_time=float(times[next_out - 1]))
         probes = ProbeWriter(out, names, resume_time=state.time)
@@ -194,7 +195,8 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         diags.flush()
         save_checkpoint(out, {"positions": state.positions, "velocity": state.velocity,
                               "pressure": state.pressure, "time": state.time, "step": state.step,
-                              "next_output": next_out, "stats": stats.state()})
+                              "next_output": next_out, "stats": stats.state(),
+                              **reuse_state(stepper.preconditioner)})
 
     progress = Progress(scene.numerics.end_time, quiet)
     wall0 = time.perf_counter() - stats.wall_clock

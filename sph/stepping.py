@@ -6,6 +6,9 @@ relaxation. One pass at positions r^k, velocities u^k:
 
     geometry at r^k (neighbours, B1, B2, free surface, dry walls)
     u*  = u^n + dt (g + nu_eff L_k(u^k) + D_k(tau^k)/rho)
+          (numerics.viscous_step = "implicit": u* - dt nu_eff L_k(u*) = u^n + dt (g + D_k(tau^k)/rho),
+           walls Dirichlet, one sparse LU for both components; no viscous time-step limit;
+           "implicit-pressure": the same for w = u* - (dt/rho) G_k(p^k), u* = w + (dt/rho) G_k(p^k))
     L_k(p~) = (rho/dt) D_k(u*)               (wall rows: n . G_k(p~) = (rho/dt) n . (u* - u_wall))
     u~  = u* - (dt/rho) G_k(p~)
     (numerics.projections > 1: L_k(phi) = (rho/dt) D_k(u~), u~ -= (dt/rho) G_k(phi), p~ += phi, repeated)
@@ -29,6 +32,7 @@ from .geometry import build_geometry, geometry_params
 from .particles import FLUID, WALL, WALL_IDS
 from .physics import (
     effective_viscosity,
+    implicit_viscous_predictor,
     sps_acceleration,
     viscous_acceleration,
     viscous_laplacian_coefficients,
@@ -135,6 +139,9 @@ class Stepper:
                                  if scene.surface.condition == "extrapolated" else None)
         self.viscous = f.viscosity > 0.0 or ph.artificial_viscosity > 0.0
         self.sps = ph.turbulence == "sps"
+        # numerics.viscous_step: the viscous term forward (u^k) or backward Euler (u*)
+        self.implicit_viscous = n.viscous_step in ("implicit", "implicit-pressure")
+        self.viscous_pressure_force = n.viscous_step == "implicit-pressure"
         # the pressure force of a free-surface flow: p >= 0 at fluid particles, and at wall
         # particles >= the hydrostatic extrapolation a support radius above the water line
         self.pressure_floor = None
@@ -153,17 +160,20 @@ class Stepper:
             none = np.zeros(particles.n, dtype=bool)
             self.closed_classification = _Classification(none, none, none, np.zeros((particles.n, 2)))
         self._uniform_response = None  # Stepper._solve: (geometry, dt, response to a uniform source)
+        # the pressure preconditioner kept over passes and steps (sph.pressure.solve_system; in checkpoints)
+        self.preconditioner = {}
 
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
         """dt = C dx / max(U_max, sqrt(2 g L)) (eqs. 40-41: the start-up speed while
-        the flow is at rest), within the viscous limit and the scene's bounds."""
+        the flow is at rest), within the viscous limit dt <= dx^2 / (8 nu_eff) unless
+        numerics.viscous_step = "implicit", and within the scene's bounds."""
         n = self.scene.numerics
         u_max = float(np.max(np.linalg.norm(state.velocity[self.fluid], axis=1), initial=0.0))
         u_lid = abs(self.scene.tank.lid_velocity)
         speed = max(u_max, self.startup_speed, u_lid)
         dt = n.courant * self.dx / speed if speed > 0 else np.inf
-        if self.viscous:
+        if self.viscous and not self.implicit_viscous:  # the implicit viscous step has no limit
             nu = effective_viscosity(state.velocity[self.fluid], self.scene.fluid.viscosity,
                                      self.scene.physics.artificial_viscosity, self.dx)
             nu_max = float(np.max(nu, initial=0.0))
@@ -174,9 +184,10 @@ class Stepper:
         return dt
 
     # --- one pass of the predictor, pressure solve and corrector ------------------
-    def _pass(self, geom, r_n, u_n, u_k, p_k, dt, reuse=None):
+    def _pass(self, geom, r_n, u_n, u_k, p_k, dt, reuse=None, guess=None):
         sc = self.scene
         acc = np.broadcast_to(self.g, u_k.shape).copy()
+        psi = nu = None
         if self.viscous:
             psi = viscous_laplacian_coefficients(geom, self.volumes, sc.numerics.kernel)
             if self.artificial_slip:
@@ -185,15 +196,38 @@ class Stepper:
                 acc += viscous_acceleration(geom, psi, u_k, nu, nu_art, self.wall, self.normals)
             else:
                 nu = effective_viscosity(u_k, sc.fluid.viscosity, sc.physics.artificial_viscosity, self.dx)
-                acc += viscous_acceleration(geom, psi, u_k, nu)
+                if not self.implicit_viscous:
+                    acc += viscous_acceleration(geom, psi, u_k, nu)
         if self.sps:
             acc += sps_acceleration(geom, u_k, self.dx, sc.physics.smagorinsky, sc.physics.blending)
         u_star = u_n + dt * acc
+        if self.viscous and self.implicit_viscous:
+            # backward Euler (numerics.viscous_step = "implicit"): u*_i - dt nu_i L_i(u*) =
+            # u^n_i + dt (g + explicit terms) at fluid particles, nu_eff at u^k; the walls
+            # (dry ones included) keep their prescribed velocity. Wall particles then take
+            # the viscous term at u* (their wall-row right-hand side with "momentum").
+            # "implicit-pressure": the same for w = u* - (dt/rho) G(p^k), the velocity after
+            # the last pressure force: w - dt nu L(w) = u^n + dt (g + ...) - (dt/rho) G(p^k),
+            # so that a steady state (u^{n+1} = w) satisfies nu L(u) = G(p)/rho - g whatever dt
+            # (plain "implicit": nu L(u + (dt/rho) G p) = G(p)/rho - g, an O(dt) error)
+            u_known = self.u_wall.copy()
+            if self.viscous_pressure_force and p_k is not None:
+                force = geom.ops.gradient(p_k if self.pressure_floor is None
+                                          else np.maximum(p_k, self.pressure_floor))
+                force[~np.isfinite(force) | ~self.fluid[:, None]] = 0.0
+                force *= dt / self.rho
+                u_star = implicit_viscous_predictor(geom, psi, dt * nu, self.fluid, u_star - force, u_known)
+                u_star += force
+            else:
+                u_star = implicit_viscous_predictor(geom, psi, dt * nu, self.fluid, u_star, u_known)
+            if self.wall_viscous_rhs:
+                u_star[self.wall] = (u_n + dt * (acc + viscous_acceleration(geom, psi, u_star, nu)))[self.wall]
         if not self.wall_viscous_rhs:
             u_star[self.wall] = self.u_wall[self.wall] + dt * self.g
         u_star[geom.dry] = self.u_wall[geom.dry]
         rhs = pressure_rhs(geom, self.kind, self.normals, u_star, self.u_wall, self.rho, dt)
-        p, info = self._solve(geom, rhs, p_k, dt, reuse)
+        # the solve starts from the last pass's fresh pressure (p_k lags it when relaxed)
+        p, info = self._solve(geom, rhs, p_k if guess is None else guess, dt, reuse)
         grad_p = geom.ops.gradient(np.maximum(p, self.pressure_floor) if self.pressure_floor is not None else p)
         grad_p[~np.isfinite(grad_p)] = 0.0  # isolated particles fly ballistically
         u = u_star - (dt / self.rho) * grad_p
@@ -211,10 +245,13 @@ class Stepper:
             u = u - (dt / self.rho) * grad_phi
             u[self.wall] = self.u_wall[self.wall]
             p = p + phi
+        held = None
         if sc.physics.wall_guard:
-            u = self._guard(r_n, u_n, u, dt)
+            u, held, target = self._guard(r_n, u_n, u, dt)
         r = r_n.copy()
         r[self.fluid] = r_n[self.fluid] + 0.5 * dt * (u_n[self.fluid] + u[self.fluid])
+        if held is not None:
+            r[held] = target[held]
         return p, u, r, info
 
     def _solve(self, geom, rhs, x0, dt, reuse):
@@ -263,14 +300,26 @@ class Stepper:
 
     def _guard(self, r_n, u_n, u, dt):
         """Kinematic wall guard (METHOD.md section 10, failure 4): no fluid particle
-        comes closer to a wall than dx/2 (or than it already is) in this step; the
-        velocity component into the wall is cut to what keeps that."""
+        comes closer to a wall than dx/2 (or than it already is) in this step. A held
+        particle is put on that line, its velocity component into the wall cut to the
+        one that lands it there, or to zero where that one would point away from the
+        wall (an inelastic contact). Returns (u, held, target): the position of the held
+        (particle, component) pairs is target.
+
+        The velocity that lands the trapezoidal update r_n + dt/2 (u_n + u) on the line,
+        2 (target - r_n)/dt - u_n, is -u_n for a particle already on it: a mirror
+        reflection, which flipped the wall-normal velocity of a particle held in the
+        bed-wall corner every step and grew (+-6 m/s, +-5e5 Pa in the coarse Zhou run
+        at c_a = 0.05)."""
         free = r_n + 0.5 * dt * (u_n + u)
         target = limit_to_walls(r_n, free, self.walls, self.margin)
         held = (target != free) & self.fluid[:, None]
         u = u.copy()
-        u[held] = (2.0 * (target - r_n) / dt - u_n)[held]
-        return u
+        landing = 2.0 * (target - r_n) / dt - u_n
+        # the landing velocity where it still points into the wall (or is zero), else
+        # none: no reflection
+        u[held] = np.where(landing * u_n >= 0.0, landing, 0.0)[held]
+        return u, held, target
 
     def geometry(self, positions, frozen=None):
         if self.closed_classification is not None:
@@ -302,14 +351,15 @@ class Stepper:
         relax = n.relaxation
         r_n, u_n, p_n = state.positions, state.velocity, state.pressure
         r_k, u_k, p_k = r_n, u_n, p_n
+        guess = p_n
         t_geom = t_solve = 0.0
         gmres = 0
         change = 0.0
         max_passes = n.max_iterations if self.implicit else 1
         first = None
-        # with the classification frozen the unknowns are the same in every pass:
-        # the preconditioner of one pass serves the next ones
-        reuse = {} if self.freeze else None
+        # the pressure systems have one row per particle (sph.pressure.assemble, full):
+        # the preconditioner of one pass serves the next passes and steps
+        reuse = self.preconditioner
         mixer = (AndersonMixer(ANDERSON_DEPTH, relax.position)
                  if self.implicit and n.acceleration == "anderson" else None)
         for k in range(1, max_passes + 1):
@@ -318,7 +368,8 @@ class Stepper:
                 geom = self.geometry(r_k, first if self.freeze else None)
             first = first or geom
             t1 = time.perf_counter()
-            p_t, u_t, r_t, info = self._pass(geom, r_n, u_n, u_k, p_k, dt, reuse)
+            p_t, u_t, r_t, info = self._pass(geom, r_n, u_n, u_k, p_k, dt, reuse, guess)
+            guess = p_t
             t_geom += t1 - t0
             t_solve += time.perf_counter() - t1
             gmres += info.iterations

@@ -2,7 +2,8 @@
 
 Fluid particles are free-surface particles if any of
   (a) kernel sum  sum_j V_j W_ij (self included) < kernel_sum,
-  (b) lopsidedness |sum_j V_j W_ij e_ij| > lopsided,
+  (b) lopsidedness |sum_j V_j W_ij e_ij| / max(kernel sum, 1) > lopsided (relative to
+      a full support: in a compressed support the absolute moment grows with the packing),
   (c) |B2_xx| + |B2_yy| + |B2_xy| > b2_norm, with B2 of the paper's weight
       phi = W/r whatever weight the equations use: the threshold is the paper's,
       tuned for that weight (scaling it for phi = W' flags wall-corner particles),
@@ -137,7 +138,12 @@ def free_surface(nb, detector, valid, volumes, w, is_fluid, thresholds, h, kerne
     lop_norm = np.linalg.norm(lop, axis=1)
     B2 = detector.B2
     b2 = np.abs(B2[:, 0, 0]) + np.abs(B2[:, 1, 1]) + np.abs(B2[:, 0, 1])
-    flags = ((ksum < thresholds.kernel_sum) | (lop_norm > thresholds.lopsided)
+    # (b) relative to a full support: in an overfull (compressed) support the absolute
+    # moment grows with the packing. Unscaled it flagged a pile of particles compressed
+    # into the bed-wall corner at the impact (kernel sums 2-4.8) as free surface, p = 0,
+    # which let the pile grow (coarse Zhou, c_a = 0.05). Unchanged where the sum is <= 1.
+    lop_relative = lop_norm / np.maximum(ksum, 1.0)
+    flags = ((ksum < thresholds.kernel_sum) | (lop_relative > thresholds.lopsided)
              | ~(b2 <= thresholds.b2_norm) | ~valid)  # NaN B2 counts as flagged
     normals = np.divide(lop, lop_norm[:, None], out=np.zeros_like(lop), where=lop_norm[:, None] > 0)
     return flags & is_fluid, normals
