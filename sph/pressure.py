@@ -202,7 +202,7 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
     if A.shape[0] == 0 or norm_b == 0.0:
         return np.zeros(A.shape[0]), SolveInfo(0, 0.0, 0.0, 0.0, 0.0, A.shape[0], preconditioner)
     iterations = 0
-    converged = lambda x: np.linalg.norm(b - A @ x) <= max(10 * rtol, 1e-8) * norm_b  # noqa: E731
+    converged = lambda x: np.linalg.norm(b - A @ x) <= max(10 * rtol, 1e-8) * norm_b
     if preconditioner == "direct":
         t1 = time.perf_counter()
         x = spla.spsolve(A.tocsc(), b)

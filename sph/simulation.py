@@ -21,8 +21,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .output import (FrameWriter, ProbeWriter, load_checkpoint, save_checkpoint,
-                     write_summary)
+from .output import (
+    FrameWriter,
+    ProbeWriter,
+    load_checkpoint,
+    save_checkpoint,
+    write_summary,
+)
 from .particles import FLUID, WALL, scene_particles
 from .pressure import PressureSolveError, restore_reuse, reuse_state
 from .probes import ProbeState, probe_values

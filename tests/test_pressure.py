@@ -1,12 +1,21 @@
 """The pressure Poisson equation against exact and finite-element solutions."""
 import numpy as np
 import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from pressure_cases import RHO, G, dam_break_error, first_step
 
 from fem_reference.poisson import dam_break_reference
-from pressure_cases import G, RHO, dam_break_error, first_step
 from sph.geometry import GeometryParams, build_geometry
 from sph.particles import FLUID, WALL, build_particles
-from sph.pressure import PressureSolveError, assemble, solve_pressure, solve_system
+from sph.pressure import (
+    PressureSolveError,
+    _krylov,
+    assemble,
+    pressure_rhs,
+    solve_pressure,
+    solve_system,
+)
 
 COLUMNS = {"square": (1.0, 1.0), "zhou": (0.6, 1.2)}
 
@@ -143,7 +152,6 @@ def test_a_solve_that_does_not_converge_is_an_error():
 
 def _column_rhs(ps, geom, dt=1e-3):
     u_star = np.where(geom.dry[:, None], 0.0, dt * np.array([0.0, -G]))
-    from sph.pressure import pressure_rhs
     return pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt)
 
 
@@ -151,14 +159,13 @@ def test_full_system_has_the_reduced_solution_and_exact_known_rows():
     # one row per particle (known rows the identity) solves the same problem
     ps, geom, p, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025)
     rhs = _column_rhs(ps, geom)
-    known = np.where(geom.free_surface, 0.0, 0.0)
     A, b, unknown = assemble(geom, ps.kind, ps.normals, rhs, full=True)
     assert A.shape == (ps.n, ps.n)
     assert np.array_equal(unknown[unknown >= 0], np.nonzero(unknown >= 0)[0])  # numbered like the particles
     reuse = {}
     p_full, info = solve_pressure(geom, ps.kind, ps.normals, rhs, reuse=reuse)
     np.testing.assert_allclose(p_full, p, atol=1e-8 * np.abs(p).max())
-    assert np.all(p_full[unknown < 0] == known[unknown < 0])
+    assert np.all(p_full[unknown < 0] == 0.0)  # the known pressure, exactly
     assert info.unknowns == int((unknown >= 0).sum()) and reuse["builds"] == 1
 
 
@@ -179,18 +186,13 @@ def test_a_preconditioner_kept_from_an_earlier_geometry_still_solves_to_toleranc
     np.testing.assert_allclose(p_kept, p_direct, atol=1e-7 * np.abs(p_direct).max())
     # a preconditioner of an unrelated matrix is replaced, not trusted
     A, b, _ = assemble(geom2, ps.kind, ps.normals, rhs2, full=True)
-    import scipy.sparse as sp
-    import scipy.sparse.linalg as spla
     reuse.update(M=spla.LinearOperator(A.shape, lambda v: -v), fresh_iterations=2, stale=False)
-    x, info = solve_system(A, b, reuse=reuse)
+    _, info = solve_system(A, b, reuse=reuse)
     assert reuse["builds"] == 2 and info.residual <= 1e-8
-    assert sp.issparse(A)
 
 
 def test_krylov_falls_back_to_gmres_where_bicgstab_breaks_down():
     # a rotation: BiCGSTAB breaks down at its first step (r . A r = 0), GMRES solves it
-    import scipy.sparse as sp
-    from sph.pressure import _krylov
     A = sp.csr_matrix(np.array([[0.0, 1.0], [-1.0, 0.0]]))
     b = np.array([1.0, 0.0])
     x, applications = _krylov(A, b, None, None, 1e-12, 50)
