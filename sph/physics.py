@@ -106,6 +106,10 @@ def sps_acceleration(geom, velocity, dx, c_s, c_v):
 
 # --- the implicit (backward-Euler) viscous step: numerics.viscous_step = "implicit" ---
 
+class ViscousSolveError(RuntimeError):
+    """The implicit viscous system could not be solved (singular or non-finite)."""
+
+
 @njit(cache=True)
 def _implicit_row_lengths(offsets, indices, unknown, n_unknown):
     lengths = np.zeros(n_unknown, dtype=np.int64)
@@ -183,6 +187,12 @@ def implicit_viscous_predictor(geom, psi, dt_nu, fluid, u_explicit, u_known):
     A, b, unknown = implicit_viscous_system(geom, psi, dt_nu, fluid, u_known, u_explicit)
     out = np.array(u_known, dtype=np.float64)
     if A.shape[0]:
-        lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A")
-        out[unknown >= 0] = lu.solve(b)
+        try:
+            lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A")
+        except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+            raise ViscousSolveError(f"implicit viscous step: {exc} ({A.shape[0]} unknowns)") from None
+        x = lu.solve(b)
+        if not np.all(np.isfinite(x)):
+            raise ViscousSolveError(f"implicit viscous step: non-finite velocity ({A.shape[0]} unknowns)")
+        out[unknown >= 0] = x
     return out

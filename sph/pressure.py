@@ -180,7 +180,11 @@ def _krylov(A, b, x0, M, rtol, maxiter):
     x, _ = spla.bicgstab(A, b, x0=x0, rtol=rtol, atol=0.0, maxiter=max(maxiter // 2, 1), M=P)
     if np.all(np.isfinite(x)) and np.linalg.norm(b - A @ x) <= rtol * norm_b:
         return x, count[0]
-    start = x if np.all(np.isfinite(x)) else x0
+    start = x0  # GMRES from the better of BiCGSTAB's result and the initial guess
+    if np.all(np.isfinite(x)):
+        r0 = norm_b if x0 is None else np.linalg.norm(b - A @ x0)
+        if np.linalg.norm(b - A @ x) < r0:
+            start = x
     restart = min(60, maxiter)
     x, _ = spla.gmres(A, b, x0=start, rtol=rtol, atol=0.0, restart=restart, maxiter=-(-maxiter // restart), M=P)
     return x, count[0]

@@ -29,7 +29,8 @@ from .output import (
     write_summary,
 )
 from .particles import FLUID, WALL, scene_particles
-from .pressure import PressureSolveError, restore_reuse, reuse_state
+from .physics import ViscousSolveError
+from .pressure import PressureSolveError
 from .probes import ProbeState, probe_values
 from .stepping import IterationError, State, Stepper
 
@@ -164,7 +165,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                       float(checkpoint["time"]), int(checkpoint["step"]))
         stats = Stats.from_state(checkpoint["stats"])
         next_out = int(checkpoint["next_output"])
-        stepper.preconditioner = restore_reuse(checkpoint)  # the same one as the whole run's
+        stepper.restore_solver_state(checkpoint)  # the same preconditioner as the whole run's
         # scheduled frames only: a last-step frame of the interrupted run is not one
         frames = FrameWriter(out, resume_time=float(times[next_out - 1]))
         probes = ProbeWriter(out, names, resume_time=state.time)
@@ -201,8 +202,11 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         save_checkpoint(out, {"positions": state.positions, "velocity": state.velocity,
                               "pressure": state.pressure, "time": state.time, "step": state.step,
                               "next_output": next_out, "stats": stats.state(),
-                              **reuse_state(stepper.preconditioner)})
+                              **solver_state[0]})
 
+    # the solver state as of the last completed step (an interrupted step may have
+    # rebuilt the preconditioner; the checkpoint pairs the state with its own)
+    solver_state = [stepper.solver_state()]
     progress = Progress(scene.numerics.end_time, quiet)
     wall0 = time.perf_counter() - stats.wall_clock
     last_checkpoint = time.perf_counter()
@@ -226,9 +230,10 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                 try:
                     new, rep = stepper.step(state, dt, geom)
                     break
-                except (IterationError, PressureSolveError) as e:
+                except (IterationError, PressureSolveError, ViscousSolveError) as e:
                     if retry == MAX_RETRIES or dt / 2 < scene.numerics.min_dt:
                         cause = ("implicit loop did not converge" if isinstance(e, IterationError)
+                                 else "viscous solve failed" if isinstance(e, ViscousSolveError)
                                  else "pressure solve failed")
                         raise RunDiverged(cause, state.step + 1, state.time + dt,
                                           detail=f"{e} (after {retry} time-step halvings)")
@@ -242,6 +247,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             else:
                 geom = rep.geometry
             state = new
+            solver_state[0] = stepper.solver_state()
             last = (rep.geometry, rep.divergence)
             stats.steps += 1
             steps_this_call += 1

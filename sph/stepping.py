@@ -37,7 +37,7 @@ from .physics import (
     viscous_acceleration,
     viscous_laplacian_coefficients,
 )
-from .pressure import pressure_rhs, solve_pressure
+from .pressure import pressure_rhs, restore_reuse, reuse_state, solve_pressure
 from .shifting import limit_to_walls, shift_vectors, taylor_correct
 from .surface import submerged_counts
 
@@ -287,6 +287,22 @@ class Stepper:
             p = p - lam * q
         return p, info
 
+    def solver_state(self):
+        """What a checkpoint needs so that a resumed run repeats this one's arithmetic:
+        the kept preconditioner (sph.pressure.reuse_state) and, in a closed tank, the
+        last response to a uniform source (the next one starts from it). References,
+        not copies: neither is changed in place."""
+        state = reuse_state(self.preconditioner)
+        if self._uniform_response is not None:
+            state["uniform_response"] = self._uniform_response[2]
+        return state
+
+    def restore_solver_state(self, state):
+        """The inverse of :meth:`solver_state` (from a checkpoint's entries)."""
+        self.preconditioner = restore_reuse(state)
+        if "uniform_response" in state:
+            self._uniform_response = (None, None, np.asarray(state["uniform_response"]))
+
     def _pinned_particle(self, geom):
         """The particle sph.pressure.assemble pins (p = 0) when no particle has a known
         pressure (its test, repeated here), or -1."""
@@ -301,10 +317,11 @@ class Stepper:
     def _guard(self, r_n, u_n, u, dt):
         """Kinematic wall guard (METHOD.md section 10, failure 4): no fluid particle
         comes closer to a wall than dx/2 (or than it already is) in this step. A held
-        particle is put on that line, its velocity component into the wall cut to the
-        one that lands it there, or to zero where that one would point away from the
-        wall (an inelastic contact). Returns (u, held, target): the position of the held
-        (particle, component) pairs is target.
+        particle is put on that line. Its velocity component becomes the one that
+        lands it there where that has the sign of u_n (a particle that was moving into
+        the wall slows down to land), and zero otherwise (an inelastic contact: no
+        reversal). Returns (u, held, target): the position of the held (particle,
+        component) pairs is target.
 
         The velocity that lands the trapezoidal update r_n + dt/2 (u_n + u) on the line,
         2 (target - r_n)/dt - u_n, is -u_n for a particle already on it: a mirror
@@ -316,8 +333,7 @@ class Stepper:
         held = (target != free) & self.fluid[:, None]
         u = u.copy()
         landing = 2.0 * (target - r_n) / dt - u_n
-        # the landing velocity where it still points into the wall (or is zero), else
-        # none: no reflection
+        # the landing velocity where it keeps the sign of u_n, else none: no reflection
         u[held] = np.where(landing * u_n >= 0.0, landing, 0.0)[held]
         return u, held, target
 

@@ -96,6 +96,24 @@ def test_resume_continues_bit_identically(tmp_path):
         assert np.array_equal(ma.point_data["pressure"], mb.point_data["pressure"])
 
 
+def test_a_closed_tank_resumes_bit_identically(tmp_path):
+    # the cavity's pinned-pressure correction carries a response from step to step
+    # and the kept preconditioner from its first step: both come back from the checkpoint
+    cavity = str(CASES / "lid_driven_cavity.toml")
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    args = ["--set", "numerics.dx=0.1", "--set", "numerics.end_time=0.02", "--set", "output.interval=0.01",
+            "--quiet"]
+    assert main(["run", cavity, "--out", str(whole), *args]) == 0
+    assert main(["run", cavity, "--out", str(split), *args, "--steps", "8"]) == 0
+    assert main(["run", cavity, "--out", str(split), *args, "--resume"]) == 0
+    a, b = read_pvd(whole / "particles.pvd"), read_pvd(split / "particles.pvd")
+    assert a == b
+    for _, name in a:
+        ma, mb = pv.read(whole / name), pv.read(split / name)
+        assert np.array_equal(ma.points, mb.points)
+        assert np.array_equal(ma.point_data["pressure"], mb.point_data["pressure"])
+
+
 def test_the_console_script_runs(tmp_path):
     out = tmp_path / "run"
     proc = subprocess.run([sys.executable, "-m", "sph.cli", "run", SCENE, "--out", str(out), *COARSE,

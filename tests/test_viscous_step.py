@@ -7,13 +7,15 @@ import pytest
 
 from sph.particles import FLUID, WALL, scene_particles
 from sph.physics import (
+    ViscousSolveError,
     implicit_viscous_predictor,
     implicit_viscous_system,
     viscous_acceleration,
     viscous_laplacian_coefficients,
 )
+from sph.pressure import PressureSolveError
 from sph.scene import SceneError, parse_scene
-from sph.stepping import State, Stepper
+from sph.stepping import IterationError, State, Stepper
 
 
 def box(physics=None, **numerics):
@@ -116,7 +118,8 @@ def _cavity_speeds(viscous_step, dt, steps):
         for _ in range(steps):
             try:
                 s, _ = st.step(s, dt)
-            except Exception:  # a pressure solve on a blown-up field
+            except (PressureSolveError, IterationError, ViscousSolveError, ValueError):
+                # a solve on a blown-up field, or its NaN positions (find_neighbours)
                 return speeds + [np.inf]
             speeds.append(float(np.max(np.linalg.norm(s.velocity[st.fluid], axis=1))))
             if not np.isfinite(speeds[-1]) or speeds[-1] > 1e3:
