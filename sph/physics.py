@@ -10,6 +10,7 @@ import scipy.sparse.linalg as spla
 from numba import njit, prange
 
 from .kernel import _kernel_arrays, kernel_code
+from .pressure import _row_lengths
 
 
 def effective_viscosity(velocity, nu0, c_a, dx):
@@ -110,19 +111,6 @@ class ViscousSolveError(RuntimeError):
     """The implicit viscous system could not be solved (singular or non-finite)."""
 
 
-@njit(cache=True)
-def _implicit_row_lengths(offsets, indices, unknown, n_unknown):
-    lengths = np.zeros(n_unknown, dtype=np.int64)
-    for i in range(offsets.shape[0] - 1):
-        if unknown[i] >= 0:
-            c = 1  # the diagonal
-            for k in range(offsets[i], offsets[i + 1]):
-                if unknown[indices[k]] >= 0:
-                    c += 1
-            lengths[unknown[i]] = c
-    return lengths
-
-
 @njit(cache=True, parallel=True)
 def _implicit_viscous_rows(offsets, indices, psi, dt_nu, unknown, known_u, rhs, indptr, cols, vals, b):
     """Row of particle i: u_i - dt nu_i sum_j psi_ij (u_j - u_i) = rhs_i; known u_j
@@ -163,7 +151,7 @@ def implicit_viscous_system(geom, psi, dt_nu, unknown_mask, known_velocity, rhs)
     unknown = np.full(len(unknown_mask), -1, dtype=np.int64)
     unknown[unknown_mask] = np.arange(int(unknown_mask.sum()))
     m = int(unknown_mask.sum())
-    lengths = _implicit_row_lengths(nb.offsets, nb.indices, unknown, m)
+    lengths = _row_lengths(nb.offsets, nb.indices, unknown, unknown, m)  # the PPE's row counter
     indptr = np.zeros(m + 1, dtype=np.int64)
     np.cumsum(lengths, out=indptr[1:])
     cols = np.empty(indptr[-1], dtype=np.int64)

@@ -81,37 +81,34 @@ def test_a_blow_up_stops_with_a_message_and_keeps_its_outputs(tmp_path, capsys):
     assert (out / "checkpoint.npz").exists()
 
 
-def test_resume_continues_bit_identically(tmp_path):
+def _split_run_repeats_whole_run(scene, args, steps, tmp_path):
+    """A run stopped after ``steps`` steps and resumed writes the frames (positions and
+    pressure, bit for bit) of the run done in one go."""
     whole, split = tmp_path / "whole", tmp_path / "split"
-    args = [*COARSE, "--set", "numerics.end_time=0.03", "--set", "output.interval=0.01", "--quiet"]
-    assert main(["run", SCENE, "--out", str(whole), *args]) == 0
-    assert main(["run", SCENE, "--out", str(split), *args, "--steps", "20"]) == 0
-    assert main(["run", SCENE, "--out", str(split), *args, "--resume"]) == 0
-    assert (whole / "probes.csv").read_text() == (split / "probes.csv").read_text()
+    assert main(["run", scene, "--out", str(whole), *args]) == 0
+    assert main(["run", scene, "--out", str(split), *args, "--steps", str(steps)]) == 0
+    assert main(["run", scene, "--out", str(split), *args, "--resume"]) == 0
     a, b = read_pvd(whole / "particles.pvd"), read_pvd(split / "particles.pvd")
     assert a == b
     for _, name in a:
         ma, mb = pv.read(whole / name), pv.read(split / name)
         assert np.array_equal(ma.points, mb.points)
         assert np.array_equal(ma.point_data["pressure"], mb.point_data["pressure"])
+    return whole, split
+
+
+def test_resume_continues_bit_identically(tmp_path):
+    args = [*COARSE, "--set", "numerics.end_time=0.03", "--set", "output.interval=0.01", "--quiet"]
+    whole, split = _split_run_repeats_whole_run(SCENE, args, 20, tmp_path)
+    assert (whole / "probes.csv").read_text() == (split / "probes.csv").read_text()
 
 
 def test_a_closed_tank_resumes_bit_identically(tmp_path):
     # the cavity's pinned-pressure correction carries a response from step to step
     # and the kept preconditioner from its first step: both come back from the checkpoint
-    cavity = str(CASES / "lid_driven_cavity.toml")
-    whole, split = tmp_path / "whole", tmp_path / "split"
     args = ["--set", "numerics.dx=0.1", "--set", "numerics.end_time=0.02", "--set", "output.interval=0.01",
             "--quiet"]
-    assert main(["run", cavity, "--out", str(whole), *args]) == 0
-    assert main(["run", cavity, "--out", str(split), *args, "--steps", "8"]) == 0
-    assert main(["run", cavity, "--out", str(split), *args, "--resume"]) == 0
-    a, b = read_pvd(whole / "particles.pvd"), read_pvd(split / "particles.pvd")
-    assert a == b
-    for _, name in a:
-        ma, mb = pv.read(whole / name), pv.read(split / name)
-        assert np.array_equal(ma.points, mb.points)
-        assert np.array_equal(ma.point_data["pressure"], mb.point_data["pressure"])
+    _split_run_repeats_whole_run(str(CASES / "lid_driven_cavity.toml"), args, 8, tmp_path)
 
 
 def test_the_console_script_runs(tmp_path):
