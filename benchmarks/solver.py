@@ -6,8 +6,8 @@
 Table 1 (per scheme, the scene's own settings, the explicit one at Courant 0.05):
 it skips --warmup steps (so that the flow has developed and the implicit loop does
 its usual number of passes), then times --steps steps and prints particles, mean
-iterations per step and the time per iteration split into neighbours (search and
-dry-wall restriction), operators (B1, B2, psi, wall gradients), surface detection,
+iterations per step and the time per iteration split into neighbours (search, or the
+candidates of the kept Verlet list, and dry-wall restriction), operators (B1, B2, psi, wall gradients), surface detection,
 assembly, solve (preconditioner and BiCGSTAB/GMRES), and the rest (predictor, corrector,
 viscous and shifting terms, bookkeeping), then microseconds per particle and
 iteration and the wall-clock per simulated second.
@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 import sph.geometry as geometry
+import sph.neighbours as neighbours
 import sph.pressure as pressure
 from sph.particles import scene_particles
 from sph.scene import load_scene
@@ -34,7 +35,7 @@ from sph.stepping import State, Stepper, configure_threads
 
 ROOT = Path(__file__).resolve().parents[1]
 PHASES = {  # phase: (module, function name)
-    "neighbours": [(geometry, "find_neighbours"), (geometry, "restrict")],
+    "neighbours": [(neighbours.VerletList, "search"), (geometry, "restrict")],
     "operators": [(geometry, "build_operators"), (geometry, "quadratic_gradient"), (geometry, "_kernel_arrays")],
     "surface": [(geometry, "free_surface"), (geometry, "dry_walls")],
     "assembly": [(pressure, "assemble")],

@@ -39,7 +39,8 @@ class Geometry:
         return ~self.dry
 
 
-def build_geometry(positions, kind, volumes, normals, params, frozen=None, submerged=None):
+def build_geometry(positions, kind, volumes, normals, params, frozen=None, submerged=None,
+                   search=find_neighbours):
     """Geometry at ``positions`` for particles of the given kinds, volumes and wall
     normals (into the fluid; zero for fluid particles).
 
@@ -49,18 +50,19 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
     a flag flipping between iterations cannot stop the loop from converging.
     submerged: per wall particle, its fluid neighbours in a tank full of still
     water (sph.surface.submerged_counts), the reference of the contact-line test.
+    search: the neighbour search, find_neighbours or a VerletList's search (same lists).
     """
     kcode = kernel_code(params.kernel)
     is_wall = kind == WALL
     if frozen is None:
-        nb_all = find_neighbours(positions, params.h)
+        nb_all = search(positions, params.h)
         w_all, _ = _kernel_arrays(nb_all.r, params.h, kcode)
         dry, contact = dry_walls(nb_all, volumes, w_all, is_wall, normals, params.thresholds, params.h,
                                  params.h / params.h_over_dx, params.kernel, submerged)
         nb = restrict(nb_all, ~dry) if dry.any() else nb_all
     else:  # the dry walls are known: search the wet particles only
         dry, contact = frozen.dry, frozen.contact
-        nb = find_neighbours(positions, params.h, active=~dry)
+        nb = search(positions, params.h, active=~dry)
     w, dw = _kernel_arrays(nb.r, params.h, kcode)
     ops = build_operators(nb, volumes, params.scheme, params.weight, params.kernel, kernel_values=(w, dw))
     if frozen is None:

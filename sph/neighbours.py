@@ -1,13 +1,16 @@
 """Neighbour search with cell-linked lists (numba), giving CSR pair arrays.
 
-Row i of the result lists every particle j != i with r_ij < h (strict), in a
-deterministic order (cells in a fixed order, particles by index within a cell),
-with the pair geometry METHOD.md section 2 uses:
+Row i of the result lists every particle j != i with r_ij < h (strict), by
+increasing j, with the pair geometry METHOD.md section 2 uses:
 
     r_ij = |r_i - r_j|,   e_ij = (r_i - r_j) / r_ij   (e_ij = 0 where r_ij = 0).
 
 Particles with ``active[i] == False`` have empty rows and appear in no row:
 they are outside the fluid (dry wall particles, METHOD.md section 5 (d)).
+
+:class:`VerletList` gives the same lists from candidate pairs within h + skin,
+searched again only when a particle has moved more than skin/2 since the last
+search: the passes of an implicit step, and the steps after it, share one search.
 """
 from dataclasses import dataclass
 
@@ -169,7 +172,122 @@ def find_neighbours(positions, h, active=None):
     r = np.empty(m, dtype=np.float64)
     e = np.empty((m, 2), dtype=np.float64)
     _fill_pairs(pos, h, cell, start, order, nx, ny, offsets, indices, r, e)
+    _sort_rows(offsets, indices, r, e)
     return Neighbours(offsets, indices, r, e, h)
+
+
+@njit(cache=True, parallel=True)
+def _sort_rows(offsets, indices, r, e):
+    """Each row by increasing j (insertion sort: rows are short), r and e alongside:
+    the order of the sums over a row is then independent of how it was searched."""
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        for k in range(offsets[i] + 1, offsets[i + 1]):
+            j, rk, e0, e1 = indices[k], r[k], e[k, 0], e[k, 1]
+            m = k - 1
+            while m >= offsets[i] and indices[m] > j:
+                indices[m + 1], r[m + 1], e[m + 1, 0], e[m + 1, 1] = indices[m], r[m], e[m, 0], e[m, 1]
+                m -= 1
+            indices[m + 1], r[m + 1], e[m + 1, 0], e[m + 1, 1] = j, rk, e0, e1
+
+
+@njit(cache=True, parallel=True)
+def _count_within(offsets, indices, pos, h, active):
+    """Per row of a candidate list: its active pairs closer than h at ``pos``."""
+    n = offsets.shape[0] - 1
+    h2 = h * h
+    counts = np.zeros(n, dtype=np.int64)
+    for i in prange(n):
+        if not active[i]:
+            continue
+        m = 0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = indices[k]
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            if active[j] and dx * dx + dy * dy < h2:
+                m += 1
+        counts[i] = m
+    return counts
+
+
+@njit(cache=True, parallel=True)
+def _fill_within(offsets, indices, pos, h, active, new_offsets, new_indices, r, e):
+    """The pairs _count_within counts, in the candidates' order, with r_ij and e_ij
+    computed as _fill_pairs does."""
+    n = offsets.shape[0] - 1
+    h2 = h * h
+    for i in prange(n):
+        if not active[i]:
+            continue
+        m = new_offsets[i]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = indices[k]
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            d2 = dx * dx + dy * dy
+            if active[j] and d2 < h2:
+                rij = np.sqrt(d2)
+                new_indices[m] = j
+                r[m] = rij
+                if rij > 0.0:
+                    e[m, 0] = dx / rij
+                    e[m, 1] = dy / rij
+                else:
+                    e[m, 0] = 0.0
+                    e[m, 1] = 0.0
+                m += 1
+
+
+class VerletList:
+    """Neighbour lists with a skin: ``search(positions, h, active)`` gives what
+    find_neighbours(positions, h, active) gives, pair for pair, from the candidate
+    pairs within h + skin of the positions of its last real search. A pair closer
+    than h now was closer than h + skin then while no particle has moved more than
+    skin/2, so the candidates are searched again only when one has (or when h, the
+    particle count or the candidates' own active set would not cover the request).
+
+    skin = 0 searches every time. ``searches`` counts the real searches."""
+
+    def __init__(self, skin):
+        if not (np.isfinite(skin) and skin >= 0.0):
+            raise ValueError(f"skin: must be a number >= 0, got {skin!r}")
+        self.skin = float(skin)
+        self.candidates = None
+        self.reference = None
+        self.searches = 0
+
+    def _valid(self, pos, h):
+        c = self.candidates
+        if c is None or c.h != h + self.skin or self.reference.shape != pos.shape:
+            return False
+        moved2 = np.max(np.einsum("ij,ij->i", pos - self.reference, pos - self.reference), initial=0.0)
+        return moved2 <= (0.5 * self.skin) ** 2
+
+    def search(self, positions, h, active=None):
+        if self.skin == 0.0:
+            return find_neighbours(positions, h, active)
+        pos = np.ascontiguousarray(positions, dtype=np.float64)
+        if not self._valid(pos, float(h)):  # (find_neighbours checks the arguments)
+            self.candidates = find_neighbours(pos, float(h) + self.skin)
+            self.reference = pos.copy()
+            self.searches += 1
+        elif not np.all(np.isfinite(pos)):
+            raise ValueError("positions: contain NaN or infinite values")
+        n = pos.shape[0]
+        active = np.ones(n, dtype=np.bool_) if active is None else np.ascontiguousarray(active, dtype=np.bool_)
+        if active.shape != (n,):
+            raise ValueError(f"active: expected shape ({n},), got {active.shape}")
+        c = self.candidates
+        counts = _count_within(c.offsets, c.indices, pos, float(h), active)
+        offsets = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(counts, out=offsets[1:])
+        m = int(offsets[-1])
+        indices = np.empty(m, dtype=np.int64)
+        r = np.empty(m)
+        e = np.empty((m, 2))
+        _fill_within(c.offsets, c.indices, pos, float(h), active, offsets, indices, r, e)
+        return Neighbours(offsets, indices, r, e, float(h))
 
 
 @njit(cache=True, parallel=True)

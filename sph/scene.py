@@ -52,6 +52,10 @@ Scene file layout and defaults (``required`` keys have no default)::
     max_dt = <absent>                   # > 0; absent: no cap
     min_dt = 1.0e-8                     # > 0, <= max_dt
     threads = 0                         # integer >= 0; 0 = numba default
+    neighbour_skin = 0.5                # >= 0, in dx: neighbour lists with this skin serve every
+                                        # search until a particle has moved skin/2 (0: search
+                                        # every time; the same lists either way)
+    solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
                                         # for quadratics: second-order Neumann rows, 2x more accurate
                                         # first solve, but the Zhou impact diverges with it)
@@ -243,7 +247,7 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
                  "startup_length", "max_dt", "min_dt", "threads", "wall_gradient",
                  "preconditioner", "wall_condition", "disorder", "seed", "acceleration", "projections",
-                 "viscous_step"),
+                 "viscous_step", "neighbour_skin", "solver_tolerance"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
                 "blending", "shifting_surface", "wall_guard", "artificial_wall",
@@ -327,6 +331,8 @@ class Numerics:
     acceleration: str = "none"
     projections: int = 1
     viscous_step: str = "explicit"
+    neighbour_skin: float = 0.5
+    solver_tolerance: float = 1.0e-10
 
     @property
     def h(self) -> float:
@@ -741,6 +747,8 @@ def _parse_numerics(t: _Table) -> Numerics:
     acceleration = t.choice("acceleration", ACCELERATIONS, "none")
     projections = t.integer("projections", 1, lo=1)
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
+    neighbour_skin = t.number("neighbour_skin", 0.5, lo=0.0)
+    solver_tolerance = t.number("solver_tolerance", 1.0e-10, lo=0.0, hi=1.0e-3, lo_open=True)
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
@@ -749,7 +757,8 @@ def _parse_numerics(t: _Table) -> Numerics:
                     wall_gradient=wall_gradient, preconditioner=preconditioner,
                     wall_condition=wall_condition, disorder=disorder, seed=seed,
                     acceleration=acceleration,
-                    projections=projections, viscous_step=viscous_step)
+                    projections=projections, viscous_step=viscous_step,
+                    neighbour_skin=neighbour_skin, solver_tolerance=solver_tolerance)
 
 
 def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:

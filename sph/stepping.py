@@ -29,6 +29,7 @@ import numpy as np
 
 from .acceleration import AndersonMixer
 from .geometry import build_geometry, geometry_params
+from .neighbours import VerletList
 from .particles import FLUID, WALL, WALL_IDS
 from .physics import (
     effective_viscosity,
@@ -162,6 +163,8 @@ class Stepper:
         self._uniform_response = None  # Stepper._solve: (geometry, dt, response to a uniform source)
         # the pressure preconditioner kept over passes and steps (sph.pressure.solve_system; in checkpoints)
         self.preconditioner = {}
+        # candidate neighbour pairs kept over passes and steps (the same lists as a search)
+        self.neighbours = VerletList(n.neighbour_skin * n.dx)
 
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
@@ -266,7 +269,7 @@ class Stepper:
         uniform source c = rho/dt in the fluid rows, p - lam q (lam from the pinned
         row) satisfies every row of L(p) = rhs - lam c: the mismatch becomes a uniform
         divergence lam of the velocity."""
-        kw = {"preconditioner": self.scene.numerics.preconditioner,
+        kw = {"preconditioner": self.scene.numerics.preconditioner, "rtol": self.scene.numerics.solver_tolerance,
               "surface_distance": self.surface_distance, "reuse": reuse}
         p, info = solve_pressure(geom, self.kind, self.normals, rhs, x0=x0, **kw)
         pin = self._pinned_particle(geom)
@@ -341,7 +344,7 @@ class Stepper:
         if self.closed_classification is not None:
             frozen = self.closed_classification
         return build_geometry(positions, self.kind, self.volumes, self.normals, self.params, frozen,
-                              self.submerged)
+                              self.submerged, self.neighbours.search)
 
     # --- the step ---------------------------------------------------------------
     def _pack(self, r, u, dt):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from sph.neighbours import find_neighbours
+from sph.neighbours import VerletList, find_neighbours
 
 
 def brute_force(pos, h, active=None):
@@ -95,3 +95,58 @@ def test_bad_arguments(bad, match):
     args.update(bad)
     with pytest.raises(ValueError, match=match):
         find_neighbours(args["positions"], args["h"], args["active"])
+
+
+def test_rows_are_sorted_by_neighbour_index():
+    rng = np.random.default_rng(3)
+    nb = find_neighbours(rng.uniform(0, 1, (1500, 2)), 0.06)
+    for i in range(nb.n):
+        row = nb.indices[nb.offsets[i]:nb.offsets[i + 1]]
+        assert np.all(np.diff(row) > 0)
+
+
+def assert_same_lists(a, b):
+    for name in ("offsets", "indices", "r", "e"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+def test_a_verlet_list_gives_the_search_s_lists_bit_for_bit():
+    # a random walk of a lattice: moves below skin/2 reuse the candidates, larger
+    # ones search again, and every result is the plain search's (with active masks)
+    rng = np.random.default_rng(11)
+    dx, h = 0.01, 0.025
+    c = np.arange(40) * dx
+    pos = np.stack(np.meshgrid(c, c), -1).reshape(-1, 2) + rng.uniform(-0.2, 0.2, (1600, 2)) * dx
+    vl = VerletList(0.5 * dx)
+    calls = 0
+    for step in range(12):
+        pos = pos + rng.uniform(-0.04, 0.04, pos.shape) * dx * (10 if step == 6 else 1)
+        active = rng.uniform(size=len(pos)) > 0.1 if step % 3 else None
+        assert_same_lists(vl.search(pos, h, active), find_neighbours(pos, h, active))
+        calls += 1
+    assert 2 <= vl.searches < calls  # reused, and searched again after the large move of step 6
+
+
+def test_a_verlet_list_searches_again_before_a_pair_can_be_missed():
+    # two particles approaching each other: each moves by just under skin/2 towards
+    # the other, so the pair enters the support without a new search
+    vl = VerletList(0.2)
+    pos = np.array([[0.0, 0.0], [1.19, 0.0]])  # outside h = 1, inside h + skin (a candidate)
+    assert vl.search(pos, 1.0).n_pairs == 0
+    moved = pos + np.array([[0.099, 0.0], [-0.099, 0.0]])  # now 0.992 apart
+    assert vl.search(moved, 1.0).n_pairs == 2 and vl.searches == 1
+    far = pos + np.array([[0.0, 0.0], [-0.3, 0.0]])  # one moved more than skin/2
+    assert vl.search(far, 1.0).n_pairs == 2 and vl.searches == 2
+
+
+def test_verlet_list_arguments():
+    with pytest.raises(ValueError, match="skin"):
+        VerletList(-0.1)
+    vl = VerletList(0.0)
+    assert vl.search(np.zeros((2, 2)), 0.1).n_pairs == 2 and vl.searches == 0
+    vl = VerletList(0.1)
+    vl.search(np.zeros((3, 2)), 0.1)
+    with pytest.raises(ValueError, match="active"):
+        vl.search(np.zeros((3, 2)), 0.1, np.ones(2, bool))
+    with pytest.raises(ValueError, match="positions"):
+        vl.search(np.array([[0.0, 0.0], [np.nan, 0.0], [0.0, 0.0]]), 0.1)

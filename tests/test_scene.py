@@ -247,6 +247,7 @@ def test_minimal_scene_defaults():
     assert n.courant == 0.12 and n.tolerance == 1e-3 and n.max_iterations == 50
     assert n.relaxation == Relaxation(pressure=0.3, velocity=0.4, position=0.4)
     assert n.startup_length is None and n.max_dt is None and n.min_dt == 1e-8 and n.threads == 0
+    assert n.neighbour_skin == 0.5 and n.solver_tolerance == 1e-10
     p = s.physics
     assert (p.artificial_viscosity, p.turbulence, p.shifting) == (0.2, "none", 0.08)
     assert (p.smagorinsky, p.blending, p.shifting_surface, p.wall_guard) == (0.10, 0.08, "tangential", True)
@@ -431,6 +432,9 @@ REJECTED = [
     ("min-dt-zero", ["numerics.min_dt=0"], "numerics.min_dt", "> 0"),
     ("min-dt-above-max", ["numerics.max_dt=1e-9"], "numerics.min_dt", "numerics.max_dt"),
     ("threads-negative", ["numerics.threads=-1"], "numerics.threads", ">= 0"),
+    ("skin-negative", ["numerics.neighbour_skin=-0.5"], "numerics.neighbour_skin", ">= 0"),
+    ("solver-tolerance-zero", ["numerics.solver_tolerance=0"], "numerics.solver_tolerance", "(0, 0.001]"),
+    ("solver-tolerance-loose", ["numerics.solver_tolerance=0.01"], "numerics.solver_tolerance", "(0, 0.001]"),
     ("steps-negative", ["output.checkpoint_steps=-1"], "output.checkpoint_steps", ">= 0"),
     ("seconds-negative", ["output.checkpoint_seconds=-1"], "output.checkpoint_seconds", ">= 0"),
     ("frame-negative", ["output.frames=[0.28, -0.1]"], "output.frames[1]", ">= 0"),
@@ -766,7 +770,7 @@ _KEY_NAMES = sorted({
     "height", "lid", "lid_velocity", "x", "y", "dx", "h_over_dx", "scheme", "operators",
     "weight", "kernel", "courant", "end_time", "tolerance", "max_iterations",
     "relaxation", "pressure", "velocity", "position", "startup_length", "max_dt",
-    "min_dt", "threads", "artificial_viscosity", "turbulence", "shifting",
+    "min_dt", "threads", "neighbour_skin", "solver_tolerance", "artificial_viscosity", "turbulence", "shifting",
     "smagorinsky", "blending", "shifting_surface", "wall_guard", "kernel_sum",
     "lopsided", "b2_norm", "b1_det", "interval", "checkpoint_steps",
     "checkpoint_seconds", "frames", "type", "wall", "range",

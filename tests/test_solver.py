@@ -133,3 +133,29 @@ def test_slip_artificial_viscosity_is_no_bed_friction():
             np.testing.assert_allclose(slip[bed], no_slip[bed], atol=1e-12)
         else:
             assert np.abs(slip[bed]).max() < 1e-12
+
+
+def test_the_neighbour_skin_changes_nothing_but_the_searches():
+    """numerics.neighbour_skin only decides how often the candidates are searched:
+    the states of the implicit loop, pass for pass, are bit for bit those of a search
+    every time (skin 0)."""
+    from sph.stepping import State
+
+    states, searches = [], []
+    for skin in (0.0, 0.5):
+        scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[
+            f"numerics.dx={A / 10}", f"numerics.neighbour_skin={skin}"])
+        ps = scene_particles(scene)
+        st = Stepper(scene, ps)
+        s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
+        passes = 0
+        for _ in range(25):
+            dt = st.time_step(s)
+            s, rep = st.step(s, dt)
+            s = st.shift(s, rep.geometry, dt)
+            passes += rep.iterations
+        states.append(s)
+        searches.append(st.neighbours.searches)
+    for name in ("positions", "velocity", "pressure"):
+        assert np.array_equal(getattr(states[0], name), getattr(states[1], name)), name
+    assert searches[0] == 0 and 0 < searches[1] < 25 < passes  # fewer searches than steps, let alone passes
