@@ -20,9 +20,15 @@ The phases are timed by wrapping the functions that do them (no change to the
 solver), so the numbers add up to the measured wall-clock of the steps.
 """
 import argparse
+import os
 import time
 from contextlib import contextmanager
 from pathlib import Path
+
+from sph.cli import BLAS_THREADS
+
+for _name in BLAS_THREADS:  # as `sph run` does (sph/cli.py): before numpy is imported
+    os.environ.setdefault(_name, "1")
 
 import numpy as np
 

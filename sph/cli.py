@@ -1,6 +1,13 @@
 """Command line: ``sph run``, ``sph fem``, ``sph sweep``, ``sph demo``."""
 import argparse
+import os
 import sys
+
+# The solver's parallel loops are numba's (numerics.threads). Its dense linear algebra
+# is tiny (Anderson mixing's N x 3 least squares), and there OpenBLAS's threads only
+# spin: a 2-core machine showed 158% CPU for the same wall-clock as one thread
+# (docs/performance.md). Set before numpy is imported; an explicit setting wins.
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def _demo(args):
@@ -108,6 +115,9 @@ def main(argv=None):
     from .scene import SceneError
 
     args = build_parser().parse_args(argv)
+    if args.command in ("run", "sweep") and "numpy" not in sys.modules:
+        for name in BLAS_THREADS:
+            os.environ.setdefault(name, "1")
     try:
         return args.func(args)
     except (SceneError, FileNotFoundError, ValueError) as e:  # bad input: one line, status 2

@@ -1,5 +1,6 @@
 """``sph run`` from the command line: outputs, bad input, blow-ups, resume."""
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -117,3 +118,16 @@ def test_the_console_script_runs(tmp_path):
                            "--steps", "2"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "stopped" in proc.stdout and "step" in proc.stderr  # result line, progress
+
+
+def test_sph_run_keeps_openblas_to_one_thread_unless_told():
+    """`sph run` sets OPENBLAS_NUM_THREADS=1 before numpy is imported (its threads only
+    spin on the solver's tiny dense algebra), and leaves an explicit setting alone."""
+    code = ("import os, sys; from sph.cli import main; main(['run', 'no-such-scene.toml']); "
+            "import numpy; print(os.environ['OPENBLAS_NUM_THREADS'])")
+    for preset, expected in ((None, "1"), ("2", "2")):
+        env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+        if preset:
+            env["OPENBLAS_NUM_THREADS"] = preset
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        assert out.stdout.strip() == expected
