@@ -147,6 +147,11 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
     return A, b, unknown
 
 
+# a kept preconditioner is rebuilt once the extra applications it has cost add up to
+# this: an ILU build at 5,000 unknowns costs 55-75 applications (docs/performance.md)
+REBUILD_APPLICATIONS = 40
+
+
 def _preconditioner(A, kind):
     if kind == "ilu":
         # minimum degree on A^T + A: 2-3 times cheaper to factor than COLAMD here, and
@@ -196,9 +201,13 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
 
     reuse: a dict carried between solves of systems of the same size (the passes of
     an implicit step and the steps after it: full systems, see :func:`assemble`):
-    its preconditioner, built for an earlier matrix, is used again. It is rebuilt
-    when the solve with it fails within three times the applications a fresh one
-    took, and before the next solve when it needed more than twice as many.
+    its preconditioner, built for an earlier matrix, is used again. A kept factor
+    costs more applications per solve than a fresh one; it is rebuilt before the
+    next solve once those extra applications add up to REBUILD_APPLICATIONS (about
+    what a rebuild costs: the rent-or-buy rule, never more than twice the best
+    policy's work), and at once when a solve with it fails within
+    REBUILD_APPLICATIONS more applications than a fresh one took. Counts, not
+    timings, decide, so a run repeats itself exactly.
     Raises PressureSolveError when the residual does not reach ``rtol``.
     """
     t0 = time.perf_counter()
@@ -215,11 +224,13 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
         if (reuse is not None and reuse.get("shape") == A.shape and reuse.get("kind") == preconditioner
                 and not reuse.get("stale")):
             t1 = time.perf_counter()
-            x, iterations = _krylov(A, b, x0, reuse["M"], rtol, max(3 * reuse["fresh_iterations"], 10))
+            fresh = reuse["fresh_iterations"]
+            x, iterations = _krylov(A, b, x0, reuse["M"], rtol, fresh + REBUILD_APPLICATIONS)
             if not converged(x):
                 x = None
-            elif iterations > 2 * reuse["fresh_iterations"]:
-                reuse["stale"] = True
+            else:
+                reuse["excess"] = reuse.get("excess", 0) + max(iterations - fresh, 0)
+                reuse["stale"] = reuse["excess"] >= REBUILD_APPLICATIONS
         if x is None:
             try:
                 M = _preconditioner(A, preconditioner)
@@ -231,7 +242,7 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
             iterations += fresh
             if reuse is not None:
                 reuse.update(shape=A.shape, kind=preconditioner, M=M, matrix=A, fresh_iterations=max(fresh, 2),
-                             stale=False, builds=reuse.get("builds", 0) + 1)
+                             stale=False, excess=0, builds=reuse.get("builds", 0) + 1)
     t2 = time.perf_counter()
     residual = float(np.linalg.norm(b - A @ x)) / norm_b
     info = SolveInfo(iterations, residual, 0.0, t1 - t0, t2 - t1, A.shape[0], preconditioner)
@@ -251,7 +262,8 @@ def reuse_state(reuse):
     return {"preconditioner_indptr": A.indptr, "preconditioner_indices": A.indices,
             "preconditioner_data": A.data,
             "preconditioner_reuse": {"kind": reuse["kind"], "fresh_iterations": int(reuse["fresh_iterations"]),
-                                     "stale": bool(reuse["stale"]), "builds": int(reuse["builds"])}}
+                                     "stale": bool(reuse["stale"]), "excess": int(reuse.get("excess", 0)),
+                                     "builds": int(reuse["builds"])}}
 
 
 def restore_reuse(state):
@@ -265,7 +277,8 @@ def restore_reuse(state):
                       shape=(len(indptr) - 1, len(indptr) - 1))
     meta = state["preconditioner_reuse"]
     return {"shape": A.shape, "kind": meta["kind"], "M": _preconditioner(A, meta["kind"]), "matrix": A,
-            "fresh_iterations": meta["fresh_iterations"], "stale": meta["stale"], "builds": meta["builds"]}
+            "fresh_iterations": meta["fresh_iterations"], "stale": meta["stale"],
+            "excess": meta.get("excess", 0), "builds": meta["builds"]}
 
 
 def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt):

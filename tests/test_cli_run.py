@@ -67,11 +67,22 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path, capsys, override, key):
     assert not (tmp_path / "summary.json").exists()  # rejected before any work
 
 
-def test_a_blow_up_stops_with_a_message_and_keeps_its_outputs(tmp_path, capsys):
+def test_a_blow_up_stops_with_a_message_and_keeps_its_outputs(tmp_path, capsys, monkeypatch):
+    # a particle thrown out at step 5 (a physical recipe such as explicit C = 2 without
+    # artificial viscosity blows up by chance, not always: docs/stability.md)
+    import sph.stepping as stepping
+
+    original = stepping.Stepper.step
+
+    def step(self, state, dt, geom=None):
+        new, rep = original(self, state, dt, geom)
+        if new.step == 5:
+            new.velocity[3, 0] = 50.0
+        return new, rep
+
+    monkeypatch.setattr(stepping.Stepper, "step", step)
     out = tmp_path / "run"
-    code = main(["run", SCENE, "--out", str(out), *COARSE, "--set", "numerics.scheme=explicit",
-                 "--set", "numerics.courant=2.0", "--set", "physics.artificial_viscosity=0",
-                 "--set", "numerics.end_time=0.5", "--quiet"])
+    code = main(["run", SCENE, "--out", str(out), *COARSE, "--set", "output.interval=0.001", "--quiet"])
     assert code == 1
     err = capsys.readouterr().err
     assert "at step" in err and "t =" in err

@@ -198,3 +198,26 @@ def test_krylov_falls_back_to_gmres_where_bicgstab_breaks_down():
     x, applications = _krylov(A, b, None, None, 1e-12, 50)
     np.testing.assert_allclose(A @ x, b, atol=1e-12)
     assert applications >= 1
+
+
+def test_a_kept_preconditioner_is_rebuilt_once_its_extra_work_adds_up_to_a_rebuild():
+    # rent or buy: a kept factor that costs `extra` applications more than a fresh one
+    # per solve is kept until the extras reach REBUILD_APPLICATIONS, then rebuilt
+    from sph.pressure import REBUILD_APPLICATIONS
+
+    n = 300
+    A = sp.diags([-1.0, 4.0, -1.0], [-1, 0, 1], shape=(n, n), format="csr")
+    b = np.sin(np.arange(n))
+    reuse = {}
+    solve_system(A, b, rtol=1e-6, reuse=reuse)
+    assert reuse["builds"] == 1
+    # a poor kept preconditioner (none) where the fresh one took 2 applications
+    reuse.update(M=None, fresh_iterations=2, stale=False, excess=0)
+    total = 0
+    while reuse["builds"] == 1:
+        x, info = solve_system(A, b, rtol=1e-6, reuse=reuse)
+        np.testing.assert_allclose(A @ x, b, atol=1e-5 * np.linalg.norm(b))
+        if reuse["builds"] == 1:
+            total += info.iterations - 2
+            assert reuse["stale"] == (total >= REBUILD_APPLICATIONS)
+    assert total >= REBUILD_APPLICATIONS  # rebuilt only after the extras added up
