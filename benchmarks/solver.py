@@ -3,14 +3,15 @@
     python benchmarks/solver.py [--scene cases/zhou_1999.toml] [--warmup 100] [--steps 50]
                                 [--set key=value ...] [--scaling 1e4,1e5,1e6]
 
-Table 1 (per scheme, the scene's own settings, the explicit one at Courant 0.05):
-it skips --warmup steps (so that the flow has developed and the implicit loop does
-its usual number of passes), then times --steps steps and prints particles, mean
-iterations per step and the time per iteration split into neighbours (search, or the
-candidates of the kept Verlet list, and dry-wall restriction), operators (B1, B2, psi, wall gradients), surface detection,
-assembly, solve (preconditioner and BiCGSTAB/GMRES), and the rest (predictor, corrector,
-viscous and shifting terms, bookkeeping), then microseconds per particle and
-iteration and the wall-clock per simulated second.
+Table 1 (per scheme: the scene's own settings, Anderson mixing, and the explicit
+projection at C = 0.05 and 0.2; SCHEMES below): it skips --warmup steps (so that the
+flow has developed and the implicit loop does its usual number of passes), then
+times --steps steps and prints particles, mean iterations per step and the time per
+iteration split into neighbours (the search, or the kept candidates of the Verlet
+list, and the dry-wall restriction), operators (B1, B2, psi, wall gradients),
+surface detection, assembly, solve (preconditioner and BiCGSTAB/GMRES), and the
+rest (predictor, corrector, viscous and shifting terms, bookkeeping), then
+microseconds per particle and iteration and the wall-clock per simulated second.
 
 Table 2 (--scaling): a still tank of N particles (hydrostatic_tank.toml widened),
 a few implicit steps, the cost per particle and iteration of each phase: how the
@@ -112,6 +113,15 @@ def measure(scene, steps, warmup=100):
             "builds_per_step": builds / steps}
 
 
+SCHEMES = (  # Table 1's rows: (label, overrides on the scene's own settings)
+    ("implicit", []),
+    ("implicit, Anderson", ["numerics.acceleration=anderson"]),
+    ("implicit, Anderson, C = 0.2", ["numerics.acceleration=anderson", "numerics.courant=0.2"]),
+    ("explicit, C = 0.05", ["numerics.scheme=explicit", "numerics.courant=0.05", "physics.shifting=0.10"]),
+    ("explicit, C = 0.2", ["numerics.scheme=explicit", "numerics.courant=0.2", "physics.shifting=0.10"]),
+)
+
+
 def table(rows):
     head = ("| scheme | fluid N | from t [s] | steps | iterations/step | " + " | ".join(f"{k} [ms/it]" for k in
             (*PHASES, "rest")) + " | us per particle-iteration | wall-clock per simulated s | threads | ILU builds/step |")
@@ -154,9 +164,7 @@ def main():
         scaling([int(float(x)) for x in args.scaling.split(",")], args.set)
         return
     rows = []
-    for scheme, extra in (("implicit", []),
-                          ("implicit, anderson", ["numerics.acceleration=anderson"]),
-                          ("explicit", ["numerics.scheme=explicit", "numerics.courant=0.05", "physics.shifting=0.10"])):
+    for scheme, extra in SCHEMES:
         scene = load_scene(args.scene, overrides=[*args.set, *extra])
         rows.append((scheme, measure(scene, args.steps, args.warmup)))
     table(rows)

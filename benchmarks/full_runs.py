@@ -1,0 +1,105 @@
+"""Whole runs of one scene at several settings: wall-clock and CPU time beside the
+errors against the experiment (the speed/accuracy trade of issue 8 in one table).
+
+    python benchmarks/full_runs.py [--scene cases/zhou_1999.toml] [--set key=value ...]
+                                   [--config "label: key=value key=value" ...]
+                                   [--workers 1] [--out runs/full_runs]
+
+Each configuration is one `sph run` in its own process (one numba thread unless a
+configuration sets numerics.threads), timed from outside: wall-clock, and the CPU
+time of that process alone (os.wait4), which a shared machine inflates far less.
+The errors are sph.validation.scene_errors of its probes. Without --config the
+table is the default set below: the Zhou dam break at the source paper's 5,200 fluid
+particles (dx = 0.0118 m) to t = 2 s with the paper's loop, Anderson mixing and
+the explicit projection.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER_RESOLUTION = ["numerics.dx=0.0118"]
+CONFIGS = [
+    "implicit, paper's relaxation, C = 0.12:",
+    "implicit, Anderson, C = 0.2: numerics.acceleration=\"anderson\" numerics.courant=0.2",
+    "explicit, C = 0.2: numerics.scheme=\"explicit\" numerics.courant=0.2 physics.shifting=0.10",
+    "explicit, C = 0.3: numerics.scheme=\"explicit\" numerics.courant=0.3 physics.shifting=0.10",
+]
+
+
+def parse_config(text):
+    label, _, sets = text.partition(":")
+    return label.strip(), sets.split()
+
+
+def run_one(scene, out, sets):
+    """One `sph run`; returns (wall seconds, CPU seconds, summary dict)."""
+    env = dict(os.environ)
+    env.setdefault("NUMBA_NUM_THREADS", "1")
+    cmd = [sys.executable, "-m", "sph.cli", "run", str(scene), "--out", str(out), "--quiet"]
+    for s in sets:
+        cmd += ["--set", s]
+    Path(out).mkdir(parents=True, exist_ok=True)
+    with open(Path(out) / "stderr.txt", "w") as log:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=log)
+        _, _, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        proc.returncode = 0  # reaped above
+    err = (Path(out) / "stderr.txt").read_text(errors="replace").strip()
+    summary_path = Path(out) / "summary.json"
+    summary = json.loads(summary_path.read_text()) if summary_path.exists() else {"status": f"no summary: {err}"}
+    return wall, usage.ru_utime + usage.ru_stime, summary
+
+
+def errors(scene_path, sets, out):
+    from sph.scene import load_scene
+    from sph.validation import read_probes, scene_errors
+
+    scene = load_scene(scene_path, overrides=sets)
+    probes = Path(out) / "probes.csv"
+    return scene_errors(scene, read_probes(probes)) if probes.exists() else {}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scene", default=str(ROOT / "cases" / "zhou_1999.toml"))
+    ap.add_argument("--set", action="append", default=None,
+                    help=f"override for every configuration (default: {' '.join(PAPER_RESOLUTION)})")
+    ap.add_argument("--config", action="append", default=None, help='"label: key=value key=value"')
+    ap.add_argument("--workers", type=int, default=1, help="runs at once (1 for clean wall-clock times)")
+    ap.add_argument("--out", default=str(ROOT / "runs" / "full_runs"))
+    args = ap.parse_args()
+    common = PAPER_RESOLUTION if args.set is None else args.set
+    configs = [parse_config(c) for c in (args.config or CONFIGS)]
+    jobs = []
+    for i, (label, sets) in enumerate(configs):
+        out = Path(args.out) / f"{i:02d}"
+        jobs.append((label, [*common, *sets], out))
+    with ThreadPoolExecutor(args.workers) as pool:
+        results = list(pool.map(lambda j: run_one(args.scene, j[2], j[1]), jobs))
+    rows = []
+    for (label, sets, out), (wall, cpu, summary) in zip(jobs, results):
+        rows.append((label, wall, cpu, summary, errors(args.scene, sets, out)))
+    measures = sorted({k for *_, e in rows for k in e})
+    print(f"`{Path(args.scene).name}` with {' '.join(common) or 'its own settings'}; "
+          f"{args.workers} run(s) at once\n")
+    head = ["settings", "status", "steps", "iterations/step", "wall-clock [s]", "CPU [s]", *measures]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for label, wall, cpu, s, e in rows:
+        status = s.get("status", "?")
+        if status != "completed":
+            status += f" at t = {s.get('final_time', float('nan')):.3f} s"
+        cells = [label, status, str(s.get("steps", "")), f"{s.get('iterations_mean', float('nan')):.2f}",
+                 f"{wall:.0f}", f"{cpu:.0f}", *(f"{e[k]:.3f}" if k in e else "" for k in measures)]
+        print("| " + " | ".join(cells) + " |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
