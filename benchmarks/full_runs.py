@@ -5,8 +5,9 @@ errors against the experiment (the speed/accuracy trade of issue 8 in one table)
                                    [--config "label: key=value key=value" ...]
                                    [--workers 1] [--out runs/full_runs]
 
-Each configuration is one `sph run` in its own process (one numba thread unless a
-configuration sets numerics.threads), timed from outside: wall-clock, and the CPU
+Each configuration is one `sph run` in its own process (numba threads as the solver
+chooses them: one below 20,000 particles unless numerics.threads says otherwise),
+timed from outside: wall-clock, and the CPU
 time of that process alone (os.wait4), which a shared machine inflates far less.
 The errors are sph.validation.scene_errors of its probes. Without --config the
 table is the default set below: the Zhou dam break at the source paper's 5,200 fluid
@@ -40,7 +41,6 @@ def parse_config(text):
 def run_one(scene, out, sets):
     """One `sph run`; returns (wall seconds, CPU seconds, summary dict)."""
     env = dict(os.environ)
-    env.setdefault("NUMBA_NUM_THREADS", "1")
     cmd = [sys.executable, "-m", "sph.cli", "run", str(scene), "--out", str(out), "--quiet"]
     for s in sets:
         cmd += ["--set", s]
