@@ -17,6 +17,7 @@ the explicit projection.
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -44,16 +45,22 @@ def run_one(scene, out, sets):
     cmd = [sys.executable, "-m", "sph.cli", "run", str(scene), "--out", str(out), "--quiet"]
     for s in sets:
         cmd += ["--set", s]
-    Path(out).mkdir(parents=True, exist_ok=True)
-    with open(Path(out) / "stderr.txt", "w") as log:
+    out = Path(out)
+    if out.exists():  # a run that stops before writing must not report an earlier one
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    with open(out / "stderr.txt", "w") as log:
         t0 = time.perf_counter()
         proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=log)
-        _, _, usage = os.wait4(proc.pid, 0)
+        _, status, usage = os.wait4(proc.pid, 0)
         wall = time.perf_counter() - t0
-        proc.returncode = 0  # reaped above
-    err = (Path(out) / "stderr.txt").read_text(errors="replace").strip()
-    summary_path = Path(out) / "summary.json"
-    summary = json.loads(summary_path.read_text()) if summary_path.exists() else {"status": f"no summary: {err}"}
+        proc.returncode = os.waitstatus_to_exitcode(status)  # reaped here, not by Popen
+    err = (out / "stderr.txt").read_text(errors="replace").strip()
+    summary_path = out / "summary.json"
+    if summary_path.exists():
+        summary = json.loads(summary_path.read_text())
+    else:
+        summary = {"status": f"exit {proc.returncode}, no summary: {err.splitlines()[-1] if err else ''}"}
     return wall, usage.ru_utime + usage.ru_stime, summary
 
 
@@ -72,7 +79,8 @@ def main():
     ap.add_argument("--set", action="append", default=None,
                     help=f"override for every configuration (default: {' '.join(PAPER_RESOLUTION)})")
     ap.add_argument("--config", action="append", default=None, help='"label: key=value key=value"')
-    ap.add_argument("--workers", type=int, default=1, help="runs at once (1 for clean wall-clock times)")
+    ap.add_argument("--workers", type=int, default=1, choices=range(1, 65), metavar="N",
+                    help="runs at once (1 for clean wall-clock times)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "full_runs"))
     args = ap.parse_args()
     common = PAPER_RESOLUTION if args.set is None else args.set

@@ -59,9 +59,11 @@ def _sort_into_cells(pos, active, h):
             ymax = max(ymax, pos[i, 1])
     if n_active == 0:
         xmin, ymin, xmax, ymax = 0.0, 0.0, 0.0, 0.0
-    # a cell no smaller than h keeps the 3 x 3 block of cells sufficient; grow it
-    # where the bounding box is sparse so that the cell array stays O(N)
-    size = h
+    # a cell no smaller than h keeps the 3 x 3 block of cells sufficient (a hair
+    # larger: rounding in (x - xmin) / size put a pair closer than h two cells apart
+    # at size = h); grow it where the bounding box is sparse so that the cell array
+    # stays O(N)
+    size = h * (1.0 + 1e-9)
     while True:
         nx = int((xmax - xmin) / size) + 1
         ny = int((ymax - ymin) / size) + 1
@@ -247,7 +249,11 @@ class VerletList:
     skin/2, so the candidates are searched again only when one has (or when h, the
     particle count or the candidates' own active set would not cover the request).
 
-    skin = 0 searches every time. ``searches`` counts the real searches."""
+    skin = 0 searches every time. ``searches`` counts the real searches. The
+    displacement allowed is skin/2 less a relative 1e-6, so that rounding in the
+    distances cannot drop a pair at the edge of the candidates' radius."""
+
+    MARGIN = 1e-6  # relative, on the allowed displacement
 
     def __init__(self, skin):
         if not (np.isfinite(skin) and skin >= 0.0):
@@ -255,22 +261,25 @@ class VerletList:
         self.skin = float(skin)
         self.candidates = None
         self.reference = None
+        self.h = None
         self.searches = 0
 
     def _valid(self, pos, h):
-        c = self.candidates
-        if c is None or c.h != h + self.skin or self.reference.shape != pos.shape:
+        if self.candidates is None or self.h != h or self.reference.shape != pos.shape:
             return False
         moved2 = np.max(np.einsum("ij,ij->i", pos - self.reference, pos - self.reference), initial=0.0)
-        return moved2 <= (0.5 * self.skin) ** 2
+        return moved2 <= (0.5 * self.skin * (1.0 - self.MARGIN)) ** 2
 
     def search(self, positions, h, active=None):
         if self.skin == 0.0:
             return find_neighbours(positions, h, active)
+        if not (np.isfinite(h) and h > 0):
+            raise ValueError(f"h: must be a positive number, got {h!r}")
         pos = np.ascontiguousarray(positions, dtype=np.float64)
         if not self._valid(pos, float(h)):  # (find_neighbours checks the arguments)
             self.candidates = find_neighbours(pos, float(h) + self.skin)
             self.reference = pos.copy()
+            self.h = float(h)
             self.searches += 1
         elif not np.all(np.isfinite(pos)):
             raise ValueError("positions: contain NaN or infinite values")

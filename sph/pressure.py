@@ -171,7 +171,8 @@ def _preconditioner(A, kind):
 def _krylov(A, b, x0, M, rtol, maxiter):
     """BiCGSTAB, then GMRES from where it stopped if it did not reach ``rtol``
     (BiCGSTAB can break down; GMRES cannot), each within ``maxiter`` preconditioner
-    applications (two per BiCGSTAB iteration, one per GMRES one). Returns x and the
+    applications (two per BiCGSTAB iteration, one per GMRES one; GMRES in whole
+    restarts), so a solve that fails costs up to about 2 maxiter. Returns x and the
     number of applications."""
     count = [0]
     apply = (lambda v: v) if M is None else M.matvec
@@ -206,7 +207,8 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
     next solve once those extra applications add up to REBUILD_APPLICATIONS (about
     what a rebuild costs: the rent-or-buy rule, never more than twice the best
     policy's work), and at once when a solve with it fails within
-    REBUILD_APPLICATIONS more applications than a fresh one took. Counts, not
+    REBUILD_APPLICATIONS more applications than a fresh one took (per Krylov method:
+    BiCGSTAB, then GMRES; :func:`_krylov`). Counts, not
     timings, decide, so a run repeats itself exactly.
     Raises PressureSolveError when the residual does not reach ``rtol``.
     """

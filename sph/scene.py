@@ -52,7 +52,7 @@ Scene file layout and defaults (``required`` keys have no default)::
     max_dt = <absent>                   # > 0; absent: no cap
     min_dt = 1.0e-8                     # > 0, <= max_dt
     threads = 0                         # integer >= 0; 0 = numba default
-    neighbour_skin = 0.5                # >= 0, in dx: neighbour lists with this skin serve every
+    neighbour_skin = 0.5                # [0, 5], in dx: neighbour lists with this skin serve every
                                         # search until a particle has moved skin/2 (0: search
                                         # every time; the same lists either way)
     solver_tolerance = 1.0e-6           # (0, 1e-3]: relative residual of every pressure solve
@@ -748,7 +748,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     acceleration = t.choice("acceleration", ACCELERATIONS, "none")
     projections = t.integer("projections", 1, lo=1)
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
-    neighbour_skin = t.number("neighbour_skin", 0.5, lo=0.0)
+    neighbour_skin = t.number("neighbour_skin", 0.5, lo=0.0, hi=5.0)
     solver_tolerance = t.number("solver_tolerance", 1.0e-6, lo=0.0, hi=1.0e-3, lo_open=True)
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,

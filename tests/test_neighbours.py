@@ -137,6 +137,28 @@ def test_a_verlet_list_searches_again_before_a_pair_can_be_missed():
     assert vl.search(moved, 1.0).n_pairs == 2 and vl.searches == 1
     far = pos + np.array([[0.0, 0.0], [-0.3, 0.0]])  # one moved more than skin/2
     assert vl.search(far, 1.0).n_pairs == 2 and vl.searches == 2
+    # a pair that was not a candidate (just outside h + skin), both moving by more
+    # than skin/2 towards each other (a test against skin instead of skin/2 misses it)
+    vl = VerletList(0.2)
+    pos = np.array([[0.0, 0.0], [1.2001, 0.0]])
+    assert vl.search(pos, 1.0).n_pairs == 0 and vl.candidates.n_pairs == 0
+    closer = pos + np.array([[0.12, 0.0], [-0.12, 0.0]])  # 0.9601 apart
+    assert vl.search(closer, 1.0).n_pairs == 2 and vl.searches == 2
+
+
+def test_pairs_at_the_rounding_edge_are_found():
+    # cases found in review: with cells of exactly h, rounding in (x - xmin) / h put a
+    # pair closer than h two cells apart; and a pair at the edge of the candidates'
+    # radius h + skin was dropped by rounding while each particle moved <= skin/2
+    h = 0.1406572052570919
+    pos = np.array([[0.11307896685122243, 0.0], [4.614109535078163, 0.0], [4.473452329821072, 0.0]])
+    assert pair_set(find_neighbours(pos, h)) == brute_force(pos, h)
+    h, skin = 0.5952684105631191, 0.5213816224745349
+    ref = np.array([[0.681841419017319, 0.0], [1.7984914520549729, 0.0]])
+    now = np.array([[0.9425322302545864, 0.0], [1.5378006408177054, 0.0]])
+    vl = VerletList(skin)
+    vl.search(ref, h)
+    assert_same_lists(vl.search(now, h), find_neighbours(now, h))
 
 
 def test_verlet_list_arguments():
@@ -150,3 +172,6 @@ def test_verlet_list_arguments():
         vl.search(np.zeros((3, 2)), 0.1, np.ones(2, bool))
     with pytest.raises(ValueError, match="positions"):
         vl.search(np.array([[0.0, 0.0], [np.nan, 0.0], [0.0, 0.0]]), 0.1)
+    for h in (-0.1, 0.0, np.nan):
+        with pytest.raises(ValueError, match="h"):
+            vl.search(np.zeros((3, 2)), h)

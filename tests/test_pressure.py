@@ -221,3 +221,19 @@ def test_a_kept_preconditioner_is_rebuilt_once_its_extra_work_adds_up_to_a_rebui
             total += info.iterations - 2
             assert reuse["stale"] == (total >= REBUILD_APPLICATIONS)
     assert total >= REBUILD_APPLICATIONS  # rebuilt only after the extras added up
+
+
+def test_the_rebuild_count_survives_a_checkpoint():
+    # reuse_state / restore_reuse keep the extra applications counted so far (a
+    # resumed run rebuilds at the same solve); a checkpoint from before the count: 0
+    from sph.pressure import restore_reuse, reuse_state
+
+    n = 50
+    A = sp.diags([-1.0, 4.0, -1.0], [-1, 0, 1], shape=(n, n), format="csr")
+    reuse = {}
+    solve_system(A, np.ones(n), reuse=reuse)
+    reuse["excess"] = 17
+    state = reuse_state(reuse)
+    assert restore_reuse(state)["excess"] == 17
+    old = dict(state, preconditioner_reuse={k: v for k, v in state["preconditioner_reuse"].items() if k != "excess"})
+    assert restore_reuse(old)["excess"] == 0
