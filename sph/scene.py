@@ -55,8 +55,10 @@ Scene file layout and defaults (``required`` keys have no default)::
     neighbour_skin = 0.5                # [0, 5], in dx: neighbour lists with this skin serve every
                                         # search until a particle has moved skin/2 (0: search
                                         # every time; the same lists either way)
-    solver_tolerance = 1.0e-6           # (0, 1e-3]: relative residual of every pressure solve
-                                        # (Krylov; 1e-6 changes p by ~1e-7 rho g H against 1e-10)
+    solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
+                                        # (Krylov); 1e-6 is 8-19% faster per step, but put
+                                        # impact spikes into the coarse Zhou wall pressure
+                                        # (docs/performance.md)
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
                                         # for quadratics: second-order Neumann rows, 2x more accurate
                                         # first solve, but the Zhou impact diverges with it)
@@ -333,7 +335,7 @@ class Numerics:
     projections: int = 1
     viscous_step: str = "explicit"
     neighbour_skin: float = 0.5
-    solver_tolerance: float = 1.0e-6
+    solver_tolerance: float = 1.0e-10
 
     @property
     def h(self) -> float:
@@ -749,7 +751,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     projections = t.integer("projections", 1, lo=1)
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
     neighbour_skin = t.number("neighbour_skin", 0.5, lo=0.0, hi=5.0)
-    solver_tolerance = t.number("solver_tolerance", 1.0e-6, lo=0.0, hi=1.0e-3, lo_open=True)
+    solver_tolerance = t.number("solver_tolerance", 1.0e-10, lo=0.0, hi=1.0e-3, lo_open=True)
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
