@@ -2,6 +2,7 @@
 
     python benchmarks/solver.py [--scene cases/zhou_1999.toml] [--warmup 100] [--steps 50]
                                 [--set key=value ...] [--scaling 1e4,1e5,1e6]
+                                [--compare "label: key=value ..." ... [--repeats 3]]
 
 Table 1 (per scheme: the scene's own settings, Anderson mixing, and the explicit
 projection at C = 0.05 and 0.2; SCHEMES below): it skips --warmup steps (so that the
@@ -16,6 +17,9 @@ microseconds per particle and iteration and the wall-clock per simulated second.
 Table 2 (--scaling): a still tank of N particles (hydrostatic_tank.toml widened),
 a few implicit steps, the cost per particle and iteration of each phase: how the
 cost grows from 10^4 to 10^6 particles.
+
+Table 3 (--compare): settings side by side, each from the same developed state,
+alternating, medians: how one change was measured (docs/performance.md).
 
 The phases are timed by wrapping the functions that do them (no change to the
 solver), so the numbers add up to the measured wall-clock of the steps.
@@ -152,6 +156,37 @@ def scaling(sizes, sets):
               + f" | {r['us_per_particle_iteration']:.2f} | {r['threads']} |", flush=True)
 
 
+def compare(scene_path, sets, configs, steps, warmup, repeats):
+    """Table 3 (--compare): settings side by side on one saved state. The scene (with
+    --set) runs --warmup steps once; every configuration then starts from that state
+    with a Stepper of its own, takes one untimed step and times --steps; the
+    configurations alternate --repeats times and the median is printed, with the
+    largest differences of the final state from the first configuration's."""
+    scene = load_scene(scene_path, overrides=sets)
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    start, _, _ = advance(st, State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n)), warmup)
+    times = {label: [] for label, _ in configs}
+    final = {}
+    for _ in range(repeats):
+        for label, extra in configs:
+            st = Stepper(load_scene(scene_path, overrides=[*sets, *extra]), ps)
+            s, _, _ = advance(st, start, 1)
+            t0 = time.perf_counter()
+            s, its, _ = advance(st, s, steps)
+            times[label].append((1e3 * (time.perf_counter() - t0) / steps, its / steps))
+            final[label] = s
+    ref = final[configs[0][0]]
+    print(f"\n{ps.n} particles from t = {start.time:.3f} s; median of {repeats} alternating repeats of {steps} steps\n")
+    print("| settings | ms per step | passes per step | max dp from the first row [rho g H] | max dr [dx] |")
+    print("|---|---|---|---|---|")
+    for label, _ in configs:
+        ms = float(np.median([t for t, _ in times[label]]))
+        dp = np.max(np.abs(final[label].pressure - ref.pressure)) / scene.pressure_scale
+        dr = np.max(np.abs(final[label].positions - ref.positions)) / scene.numerics.dx
+        print(f"| {label} | {ms:.1f} | {times[label][0][1]:.2f} | {dp:.1e} | {dr:.1e} |", flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=str(ROOT / "cases" / "zhou_1999.toml"))
@@ -159,7 +194,14 @@ def main():
     ap.add_argument("--warmup", type=int, default=100)
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--scaling", default=None, help="comma-separated particle counts, e.g. 1e4,1e5,1e6")
+    ap.add_argument("--compare", action="append", default=None, metavar='"LABEL: key=value ..."',
+                    help="settings to time side by side on one saved state (repeatable)")
+    ap.add_argument("--repeats", type=int, default=3, help="alternating repeats of --compare")
     args = ap.parse_args()
+    if args.compare:
+        configs = [(label.strip(), extra.split()) for label, _, extra in (c.partition(":") for c in args.compare)]
+        compare(args.scene, args.set, configs, args.steps, args.warmup, args.repeats)
+        return
     if args.scaling:
         scaling([int(float(x)) for x in args.scaling.split(",")], args.set)
         return

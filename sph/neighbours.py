@@ -113,6 +113,22 @@ def _count_pairs(pos, h, cell, start, order, nx, ny):
     return counts
 
 
+@njit(cache=True, inline="always")
+def _write_pair(k, j, dx, dy, d2, indices, r, e):
+    """Pair k: neighbour j, r_ij and e_ij from r_i - r_j = (dx, dy), |.|^2 = d2 (one
+    place, so that every search computes them alike: VerletList's lists are a search's
+    bit for bit)."""
+    rij = np.sqrt(d2)
+    indices[k] = j
+    r[k] = rij
+    if rij > 0.0:
+        e[k, 0] = dx / rij
+        e[k, 1] = dy / rij
+    else:
+        e[k, 0] = 0.0
+        e[k, 1] = 0.0
+
+
 @njit(cache=True, parallel=True)
 def _fill_pairs(pos, h, cell, start, order, nx, ny, offsets, indices, r, e):
     n = pos.shape[0]
@@ -132,15 +148,7 @@ def _fill_pairs(pos, h, cell, start, order, nx, ny, offsets, indices, r, e):
                     dy = pos[i, 1] - pos[j, 1]
                     d2 = dx * dx + dy * dy
                     if j != i and d2 < h2:
-                        rij = np.sqrt(d2)
-                        indices[k] = j
-                        r[k] = rij
-                        if rij > 0.0:
-                            e[k, 0] = dx / rij
-                            e[k, 1] = dy / rij
-                        else:
-                            e[k, 0] = 0.0
-                            e[k, 1] = 0.0
+                        _write_pair(k, j, dx, dy, d2, indices, r, e)
                         k += 1
 
 
@@ -215,8 +223,7 @@ def _count_within(offsets, indices, pos, h, active):
 
 @njit(cache=True, parallel=True)
 def _fill_within(offsets, indices, pos, h, active, new_offsets, new_indices, r, e):
-    """The pairs _count_within counts, in the candidates' order, with r_ij and e_ij
-    computed as _fill_pairs does."""
+    """The pairs _count_within counts, in the candidates' order (r_ij, e_ij: _write_pair)."""
     n = offsets.shape[0] - 1
     h2 = h * h
     for i in prange(n):
@@ -229,15 +236,7 @@ def _fill_within(offsets, indices, pos, h, active, new_offsets, new_indices, r, 
             dy = pos[i, 1] - pos[j, 1]
             d2 = dx * dx + dy * dy
             if active[j] and d2 < h2:
-                rij = np.sqrt(d2)
-                new_indices[m] = j
-                r[m] = rij
-                if rij > 0.0:
-                    e[m, 0] = dx / rij
-                    e[m, 1] = dy / rij
-                else:
-                    e[m, 0] = 0.0
-                    e[m, 1] = 0.0
+                _write_pair(m, j, dx, dy, d2, new_indices, r, e)
                 m += 1
 
 
@@ -267,7 +266,8 @@ class VerletList:
     def _valid(self, pos, h):
         if self.candidates is None or self.h != h or self.reference.shape != pos.shape:
             return False
-        moved2 = np.max(np.einsum("ij,ij->i", pos - self.reference, pos - self.reference), initial=0.0)
+        d = pos - self.reference
+        moved2 = np.max(np.einsum("ij,ij->i", d, d), initial=0.0)
         return moved2 <= (0.5 * self.skin * (1.0 - self.MARGIN)) ** 2
 
     def search(self, positions, h, active=None):

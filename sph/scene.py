@@ -56,7 +56,7 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # search until a particle has moved skin/2 (0: search
                                         # every time; the same lists either way)
     solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
-                                        # (Krylov); 1e-6 is 8-19% faster per step, but put
+                                        # (Krylov); 1e-6 is 9-32% faster per step, but put
                                         # impact spikes into the coarse Zhou wall pressure
                                         # (docs/performance.md)
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
