@@ -28,6 +28,7 @@ class Geometry:
     nb: Neighbours  # dry wall particles taken out
     ops: Operators  # the scene's operators and weight
     w: np.ndarray  # W_ij of every pair of nb
+    dw: np.ndarray  # dW/dr(r_ij) of every pair of nb
     dry: np.ndarray  # (N,) wall particles outside the fluid
     contact: np.ndarray  # (N,) wet wall particles at a contact line (p = 0, in the sums)
     free_surface: np.ndarray  # (N,) particles with p = 0: free-surface fluid, contact-line walls
@@ -82,7 +83,7 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
         if bad.any():
             pair_rows = np.repeat(bad, nb.counts())
             boundary_g[pair_rows] = ops.g[pair_rows]
-    return Geometry(nb, ops, w, dry, contact, free, normal, boundary_g)
+    return Geometry(nb, ops, w, dw, dry, contact, free, normal, boundary_g)
 
 
 def geometry_params(scene):

@@ -300,17 +300,26 @@ class VerletList:
 
 
 @njit(cache=True, parallel=True)
-def count_in(offsets, indices, mask):
-    """Per row: how many of its neighbours j have mask[j]."""
+def _count_in(offsets, indices, mask, rows):
     n = offsets.shape[0] - 1
     counts = np.zeros(n, dtype=np.int64)
     for i in prange(n):
+        if not rows[i]:
+            continue
         m = 0
         for k in range(offsets[i], offsets[i + 1]):
             if mask[indices[k]]:
                 m += 1
         counts[i] = m
     return counts
+
+
+def count_in(offsets, indices, mask, rows=None):
+    """Per row: how many of its neighbours j have mask[j]; only in ``rows`` (a
+    mask; all by default), zero elsewhere."""
+    mask = np.ascontiguousarray(mask, dtype=np.bool_)
+    rows = np.ones(offsets.shape[0] - 1, dtype=np.bool_) if rows is None else np.ascontiguousarray(rows, np.bool_)
+    return _count_in(offsets, indices, mask, rows)
 
 
 @njit(cache=True, parallel=True)
@@ -333,8 +342,7 @@ def restrict(nb, active):
     """The neighbour lists with the particles outside ``active`` taken out
     (same result as ``find_neighbours(positions, h, active)``, without a search)."""
     active = np.ascontiguousarray(active, dtype=np.bool_)
-    counts = count_in(nb.offsets, nb.indices, active)
-    counts[~active] = 0
+    counts = count_in(nb.offsets, nb.indices, active, active)
     offsets = np.zeros(nb.n + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])
     m = int(offsets[-1])

@@ -9,7 +9,6 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numba import njit, prange
 
-from .kernel import _kernel_arrays, kernel_code
 from .pressure import _row_lengths
 
 
@@ -29,16 +28,16 @@ def _standard_rows(offsets, indices, r, dw, volumes, rows, psi):
                 psi[k] = -2.0 * volumes[indices[k]] * dw[k] / r[k] if r[k] > 0.0 else 0.0
 
 
-def viscous_laplacian_coefficients(geom, volumes, kernel):
+def viscous_laplacian_coefficients(geom, volumes):
     """Laplacian coefficients of the viscous term: the scene's operator inside the
     fluid, the standard (Morris) Laplacian at free-surface particles, where the
     consistent B2 reaches 10^5 and the viscous term blew up (METHOD.md section 10,
-    failure 2). Rows where the operator is undefined (isolated particles) get 0."""
+    failure 2), with the geometry's kernel derivatives. Rows where the operator is
+    undefined (isolated particles) get 0."""
     psi = geom.ops.psi.copy()
     rows = geom.free_surface | ~geom.ops.valid
     if rows.any():
-        _, dw = _kernel_arrays(geom.nb.r, geom.nb.h, kernel_code(kernel))
-        _standard_rows(geom.nb.offsets, geom.nb.indices, geom.nb.r, dw, volumes, rows, psi)
+        _standard_rows(geom.nb.offsets, geom.nb.indices, geom.nb.r, geom.dw, volumes, rows, psi)
     return psi
 
 

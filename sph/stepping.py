@@ -192,7 +192,7 @@ class Stepper:
         acc = np.broadcast_to(self.g, u_k.shape).copy()
         psi = nu = None
         if self.viscous:
-            psi = viscous_laplacian_coefficients(geom, self.volumes, sc.numerics.kernel)
+            psi = viscous_laplacian_coefficients(geom, self.volumes)
             if self.artificial_slip:
                 nu = np.full(len(u_k), sc.fluid.viscosity)
                 nu_art = effective_viscosity(u_k, 0.0, sc.physics.artificial_viscosity, self.dx)

@@ -42,14 +42,14 @@ class SurfaceThresholds:
 
 
 @njit(cache=True, parallel=True)
-def kernel_moments(offsets, indices, w, e, volumes, w0):
-    """Per particle: kernel sum (self included, self weight w0), lopsidedness
-    vector sum_j V_j W_ij e_ij, and relative determinant of sum_j V_j W_ij e e."""
+def _moments(offsets, indices, w, e, volumes, w0, rows):
     n = offsets.shape[0] - 1
-    ksum = np.empty(n)
+    ksum = np.zeros(n)
     lop = np.zeros((n, 2))
     rel_det = np.zeros(n)
     for i in prange(n):
+        if not rows[i]:
+            continue
         s = volumes[i] * w0
         lx = ly = m00 = m01 = m11 = 0.0
         for k in range(offsets[i], offsets[i + 1]):
@@ -67,6 +67,14 @@ def kernel_moments(offsets, indices, w, e, volumes, w0):
         if half_trace > 0.0:
             rel_det[i] = (m00 * m11 - m01 * m01) / (half_trace * half_trace)
     return ksum, lop, rel_det
+
+
+def kernel_moments(offsets, indices, w, e, volumes, w0, rows=None):
+    """Per particle: kernel sum (self included, self weight w0), lopsidedness
+    vector sum_j V_j W_ij e_ij, and relative determinant of sum_j V_j W_ij e e;
+    only in ``rows`` (a mask; all by default), zero elsewhere."""
+    rows = np.ones(offsets.shape[0] - 1, dtype=np.bool_) if rows is None else np.ascontiguousarray(rows, np.bool_)
+    return _moments(offsets, indices, w, e, volumes, w0, rows)
 
 
 def self_weight(h, kernel="quadratic"):
@@ -116,8 +124,8 @@ def dry_walls(nb, volumes, w, is_wall, normals, thresholds, h, dx, kernel="quadr
     submerged: per wall particle, its fluid neighbours under still water
     (:func:`submerged_counts`); without it a wall particle is compared with a bed
     particle, and a corner particle (diagonal normal) with a corner's quarter."""
-    _, _, rel_det = kernel_moments(nb.offsets, nb.indices, w, nb.e, volumes, self_weight(h, kernel))
-    fluid_neighbours = count_in(nb.offsets, nb.indices, ~is_wall)
+    _, _, rel_det = kernel_moments(nb.offsets, nb.indices, w, nb.e, volumes, self_weight(h, kernel), is_wall)
+    fluid_neighbours = count_in(nb.offsets, nb.indices, ~is_wall, is_wall)
     dry = is_wall & ((rel_det < thresholds.b1_det) | (fluid_neighbours == 0))
     # under water a corner particle (diagonal normal) has a quarter of the fluid
     # support, a wall particle half of it: the contact test compares with its own

@@ -175,3 +175,24 @@ def test_verlet_list_arguments():
     for h in (-0.1, 0.0, np.nan):
         with pytest.raises(ValueError, match="h"):
             vl.search(np.zeros((3, 2)), h)
+
+
+def test_restricted_counts_and_moments_are_the_full_ones_in_their_rows():
+    """count_in and kernel_moments with a row mask (the dry-wall test asks only the
+    wall rows): the masked rows are the full computation's, bit for bit; the rest 0."""
+    from sph.kernel import W
+    from sph.neighbours import count_in
+    from sph.surface import kernel_moments
+
+    rng = np.random.default_rng(5)
+    pos = rng.uniform(0.0, 1.0, (400, 2))
+    nb = find_neighbours(pos, 0.12)
+    mask = rng.uniform(size=400) < 0.5
+    rows = rng.uniform(size=400) < 0.3
+    full = count_in(nb.offsets, nb.indices, mask)
+    part = count_in(nb.offsets, nb.indices, mask, rows)
+    assert np.array_equal(part[rows], full[rows]) and not part[~rows].any()
+    w, vol = W(nb.r, 0.12), rng.uniform(0.5, 1.5, 400)
+    for a, b in zip(kernel_moments(nb.offsets, nb.indices, w, nb.e, vol, 3.0),
+                    kernel_moments(nb.offsets, nb.indices, w, nb.e, vol, 3.0, rows)):
+        assert np.array_equal(b[rows], a[rows]) and not b[~rows].any()

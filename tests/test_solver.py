@@ -115,7 +115,7 @@ def test_slip_artificial_viscosity_is_no_bed_friction():
     ps = scene_particles(scene)
     st = Stepper(scene, ps)
     geom = st.geometry(ps.positions)
-    psi = viscous_laplacian_coefficients(geom, ps.volumes, "quadratic")
+    psi = viscous_laplacian_coefficients(geom, ps.volumes)
     fluid = ps.kind == 0
     bed = fluid & (ps.positions[:, 1] < 0.06) & (ps.positions[:, 0] > 0.2) & (ps.positions[:, 0] < 0.8)
     interior = bed.copy()

@@ -37,7 +37,7 @@ def setup(physics=None, **numerics):
     ps = scene_particles(scene)
     st = Stepper(scene, ps)
     geom = st.geometry(ps.positions)
-    psi = viscous_laplacian_coefficients(geom, ps.volumes, scene.numerics.kernel)
+    psi = viscous_laplacian_coefficients(geom, ps.volumes)
     return scene, ps, st, geom, psi
 
 
@@ -213,3 +213,14 @@ def test_cavity_at_the_courant_step_against_stokes(tmp_path):
     assert errors["implicit-pressure"]["velocity_l2"] < 0.05 and errors["implicit"]["velocity_l2"] < 0.055
     assert errors["implicit-pressure"]["pressure_rel_l2"] < 0.15
     assert errors["implicit"]["pressure_rel_l2"] > 2 * errors["implicit-pressure"]["pressure_rel_l2"]
+
+
+@pytest.mark.parametrize("kernel", ["quadratic", "wendland"])
+def test_the_geometry_keeps_the_kernel_derivative_of_its_own_kernel(kernel):
+    """The standard (free-surface) rows of the viscous Laplacian take dW/dr from the
+    geometry: it must be the scene's kernel's, pair for pair."""
+    from sph.kernel import W, dW
+
+    scene, ps, st, geom, psi = setup(kernel=kernel)
+    np.testing.assert_array_equal(geom.w, W(geom.nb.r, scene.numerics.h, kernel))
+    np.testing.assert_array_equal(geom.dw, dW(geom.nb.r, scene.numerics.h, kernel))
