@@ -317,8 +317,11 @@ def _count_in(offsets, indices, mask, rows):
 def count_in(offsets, indices, mask, rows=None):
     """Per row: how many of its neighbours j have mask[j]; only in ``rows`` (a
     mask; all by default), zero elsewhere."""
+    n = offsets.shape[0] - 1
     mask = np.ascontiguousarray(mask, dtype=np.bool_)
-    rows = np.ones(offsets.shape[0] - 1, dtype=np.bool_) if rows is None else np.ascontiguousarray(rows, np.bool_)
+    rows = np.ones(n, dtype=np.bool_) if rows is None else np.ascontiguousarray(rows, np.bool_)
+    if rows.shape != (n,):
+        raise ValueError(f"rows: expected a mask of shape ({n},), got {rows.shape}")
     return _count_in(offsets, indices, mask, rows)
 
 

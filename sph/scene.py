@@ -56,7 +56,7 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # search until a particle has moved skin/2 (0: search
                                         # every time; the same lists either way)
     solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
-                                        # (Krylov); 1e-6 is 9-35% faster per step, but the
+                                        # (Krylov); 1e-6 is 9-32% faster per step, but the
                                         # Zhou wall pressure after the impact was noisier
                                         # with it in an ensemble (docs/performance.md)
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact

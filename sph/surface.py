@@ -73,7 +73,10 @@ def kernel_moments(offsets, indices, w, e, volumes, w0, rows=None):
     """Per particle: kernel sum (self included, self weight w0), lopsidedness
     vector sum_j V_j W_ij e_ij, and relative determinant of sum_j V_j W_ij e e;
     only in ``rows`` (a mask; all by default), zero elsewhere."""
-    rows = np.ones(offsets.shape[0] - 1, dtype=np.bool_) if rows is None else np.ascontiguousarray(rows, np.bool_)
+    n = offsets.shape[0] - 1
+    rows = np.ones(n, dtype=np.bool_) if rows is None else np.ascontiguousarray(rows, np.bool_)
+    if rows.shape != (n,):
+        raise ValueError(f"rows: expected a mask of shape ({n},), got {rows.shape}")
     return _moments(offsets, indices, w, e, volumes, w0, rows)
 
 

@@ -32,17 +32,24 @@ def test_clump_statistics_of_a_lattice_and_of_a_compressed_patch():
     assert top > 30 and many > 0 and np.isclose(closest, 0.6)
 
 
-def test_the_experiment_with_no_source_is_the_plain_run(tmp_path):
-    from sph.scene import load_scene
-    from sph.simulation import run
-
-    sets = ["numerics.dx=0.05", "numerics.end_time=0.03", "numerics.scheme=explicit"]
-    script = load()
-    script.main(["run", str(tmp_path / "experiment"), "--alpha", "0", *[f"--set={s}" for s in sets]])
-    run(load_scene(ROOT / "cases" / "zhou_1999.toml", overrides=sets), tmp_path / "plain", quiet=True)
-    a, b = (tmp_path / "experiment" / "probes.csv").read_text(), (tmp_path / "plain" / "probes.csv").read_text()
-    assert a == b and len(a.splitlines()) > 10
+def test_the_experiment_changes_the_run_only_when_asked_and_undoes_its_patches(tmp_path):
+    """No source and no shift: the plain run, byte for byte. A source, or a shift:
+    another run (the patches act). Afterwards the solver's functions are its own."""
     import sph.stepping
     from sph.pressure import pressure_rhs
+    from sph.scene import load_scene
+    from sph.shifting import shift_vectors
+    from sph.simulation import run
 
-    assert sph.stepping.pressure_rhs is pressure_rhs  # the patch is undone
+    # a column falling onto the bed: compressed at the impact within 0.1 s
+    sets = ["numerics.dx=0.05", "numerics.end_time=0.1", "numerics.scheme=explicit", "physics.shifting=0.1"]
+    script = load()
+    run(load_scene(ROOT / "cases" / "zhou_1999.toml", overrides=sets), tmp_path / "plain", quiet=True)
+    plain = (tmp_path / "plain" / "probes.csv").read_text()
+    probes = {}
+    for name, extra in [("none", []), ("source", ["--alpha", "0.05"]), ("shift", ["--shift", "0.5"])]:
+        script.main(["run", str(tmp_path / name), *extra, *[f"--set={s}" for s in sets]])
+        probes[name] = (tmp_path / name / "probes.csv").read_text()
+        assert sph.stepping.pressure_rhs is pressure_rhs and sph.stepping.shift_vectors is shift_vectors
+    assert probes["none"] == plain and len(plain.splitlines()) > 10
+    assert probes["source"] != plain and probes["shift"] != plain

@@ -196,3 +196,7 @@ def test_restricted_counts_and_moments_are_the_full_ones_in_their_rows():
     for a, b in zip(kernel_moments(nb.offsets, nb.indices, w, nb.e, vol, 3.0),
                     kernel_moments(nb.offsets, nb.indices, w, nb.e, vol, 3.0, rows)):
         assert np.array_equal(b[rows], a[rows]) and not b[~rows].any()
+    with pytest.raises(ValueError, match="rows"):
+        count_in(nb.offsets, nb.indices, mask, np.nonzero(rows)[0])  # indices, not a mask
+    with pytest.raises(ValueError, match="rows"):
+        kernel_moments(nb.offsets, nb.indices, w, nb.e, vol, 3.0, rows[:-1])

@@ -5,9 +5,10 @@ docs/performance.md (session 5).
     python docs/scripts/clumping.py run OUT [--alpha A] [--shift S] [--dead D] [--smooth] [--walls]
                                         [--set key=value ...]
 
-stats: for the frames at the given times (frame k at k * --interval), the largest
+stats: for the frames nearest the given times (from the run's particles.pvd), the largest
 neighbour count of a fluid particle (within h = 2.5 dx), how many have more than 30
-(19 is normal), and the closest pair in dx (--dx, default 0.0118 m).
+(a lattice's interior particle has 20), and the closest pair in dx (--dx, default
+0.0118 m).
 
 run: the Zhou case (cases/zhou_1999.toml with the --set overrides) with a
 compression source in the pressure equation, a prototype that is not part of the
@@ -16,15 +17,19 @@ solver: the right-hand side of every interior fluid row gets
     - alpha (rho / dt^2) max(kappa_i - dead, 0),   kappa_i = k_i / k_0 - 1,
 
 k_i the kernel sum of particle i over its fluid neighbours and itself (--walls: all
-neighbours), k_0 the median of the interior fluid's k at t = 0, --smooth: kappa
+neighbours), k_0 the median of the interior fluid's k at the first use (the first
+step, before the flow has moved), --smooth: kappa
 Shepard-averaged over the fluid neighbours first. --shift S instead (or as well)
 moves the particles: the shift gets -S dx h G_i(max(kappa - dead, 0)) at interior
-fluid particles, within the shift's cap of 0.2 dx. The run's errors against Zhou et
-al. are printed at the end (for runs that reach t = 1 s).
+fluid particles, within the shift's cap of 0.2 dx (it needs physics.shifting > 0: the
+shift is only computed then). kappa is 0 at wall particles, so next to a wall its
+gradient points away from the wall: a known flaw of the prototype. The run's errors against Zhou et
+al. are printed at the end (for runs that reach t = 1 s). With numerics.projections > 1
+the source would be added to every projection's right-hand side: use 1.
 """
 import argparse
-import glob
 import sys
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -53,14 +58,16 @@ def stats(args):
     import pyvista as pv
 
     for folder in args.runs:
-        frames = sorted(glob.glob(f"{folder}/particles_*.vtu"))
+        sets = ET.parse(Path(folder) / "particles.pvd").getroot().iter("DataSet")
+        frames = sorted((float(d.get("timestep")), d.get("file")) for d in sets)
+        times = np.array([t for t, _ in frames])
         out = []
         for t in args.times:
-            k = int(round(t / args.interval))
-            if k >= len(frames):
+            k = int(np.argmin(np.abs(times - t)))
+            if abs(times[k] - t) > 0.5 * (np.median(np.diff(times)) if len(times) > 1 else 0.0) + 1e-9:
                 out.append(f"t = {t:g}: no frame")
                 continue
-            mesh = pv.read(frames[k])
+            mesh = pv.read(Path(folder) / frames[k][1])
             fluid = np.asarray(mesh.point_data["kind"]) == FLUID
             top, many, closest = clumps(np.asarray(mesh.points)[:, :2], fluid, args.dx)
             out.append(f"t = {t:g}: max {top}, > 30: {many}, closest {closest:.3f} dx")
@@ -83,6 +90,8 @@ def _shepard(offsets, indices, w, volumes, f, w0):
 
 def experiment(args):
     scene = load_scene(ROOT / "cases" / "zhou_1999.toml", overrides=args.set)
+    if args.shift and scene.physics.shifting == 0.0:
+        raise SystemExit("--shift: needs physics.shifting > 0 (the shift is computed only then)")
     ps = scene_particles(scene)
     volumes = ps.volumes if args.walls else ps.volumes * (ps.kind == FLUID)
     plain = stepping.pressure_rhs
@@ -139,7 +148,6 @@ def main(argv=None):
     s = sub.add_parser("stats")
     s.add_argument("runs", nargs="+")
     s.add_argument("--dx", type=float, default=0.0118)
-    s.add_argument("--interval", type=float, default=0.02, help="the runs' output.interval [s]")
     s.add_argument("--times", type=float, nargs="+", default=[1.0, 1.5, 2.0])
     r = sub.add_parser("run")
     r.add_argument("out")
