@@ -200,3 +200,16 @@ def test_restricted_counts_and_moments_are_the_full_ones_in_their_rows():
         count_in(nb.offsets, nb.indices, mask, np.nonzero(rows)[0])  # indices, not a mask
     with pytest.raises(ValueError, match="rows"):
         kernel_moments(nb.offsets, nb.indices, w, nb.e, vol, 3.0, rows[:-1])
+
+
+def test_restricting_the_lists_is_searching_the_active_particles():
+    """restrict(nb, active) takes the inactive particles out without a search: the
+    same arrays, bit for bit, as find_neighbours(positions, h, active)."""
+    from sph.neighbours import restrict
+
+    rng = np.random.default_rng(11)
+    pos = rng.uniform(0.0, 1.0, (600, 2))
+    active = rng.uniform(size=600) > 0.25
+    a, b = restrict(find_neighbours(pos, 0.1), active), find_neighbours(pos, 0.1, active)
+    for name in ("offsets", "indices", "r", "e"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
