@@ -98,6 +98,10 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # the film at a dry-bed tip threw particles out: explicit
                                         # Martin & Moyce 4/4 runs complete instead of 1/4); off by
                                         # default: it broke the wet-bed run (docs/stability.md)
+    compression_shift = 0.0             # [0, 1]: S of the compression shift (sph.shifting): fluid
+                                        # more than 5% denser than the still lattice is shifted
+                                        # apart, dr -= S dx h G(excess); 0.1 lets explicit Zhou run
+                                        # at C = 0.3 (docs/stability.md); not in the paper
     [surface]                           # METHOD.md section 5 (a)-(d), all > 0
     kernel_sum = 0.80
     lopsided = 0.25
@@ -254,7 +258,7 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
                 "blending", "shifting_surface", "wall_guard", "artificial_wall",
-                "pressure_floor"),
+                "pressure_floor", "compression_shift"),
     "surface": ("kernel_sum", "lopsided", "b2_norm", "b1_det", "condition", "distance",
                 "contact_fraction", "free_surface"),
     "output": ("interval", "checkpoint_steps", "checkpoint_seconds", "frames"),
@@ -354,6 +358,7 @@ class Physics:
     wall_guard: bool = True
     artificial_wall: str = "no-slip"
     pressure_floor: bool = False
+    compression_shift: float = 0.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -817,6 +822,7 @@ def _parse_physics(t: _Table, scheme: str) -> Physics:
         wall_guard=t.boolean("wall_guard", True),
         artificial_wall=t.choice("artificial_wall", ARTIFICIAL_WALL_MODES, "no-slip"),
         pressure_floor=t.boolean("pressure_floor", False),
+        compression_shift=t.number("compression_shift", 0.0, lo=0.0, hi=1.0),
     )
 
 

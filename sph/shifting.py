@@ -23,7 +23,10 @@ shrink as the particle speeds up.
 import numpy as np
 from numba import njit, prange
 
+from .surface import kernel_moments, self_weight
+
 MAX_SHIFT = 0.2  # |dr_i| at most this fraction of dx
+COMPRESSION_DEAD_ZONE = 0.05  # the compression shift acts on fluid this much denser than the still lattice
 
 
 @njit(cache=True, parallel=True)
@@ -59,9 +62,62 @@ def shift_vectors(geom, velocity, fluid, dt, beta, dx, surface_mode="tangential"
         dr[fs] -= np.einsum("ij,ij->i", dr[fs], n)[:, None] * n
     elif surface_mode == "off":
         dr[fs] = 0.0
+    return cap_shift(dr, dx)
+
+
+def cap_shift(dr, dx):
+    """dr with every |dr_i| cut to MAX_SHIFT dx (a copy where needed)."""
     size = np.linalg.norm(dr, axis=1)
     too_big = size > MAX_SHIFT * dx
-    dr[too_big] *= (MAX_SHIFT * dx / size[too_big])[:, None]
+    if too_big.any():
+        dr = dr.copy()
+        dr[too_big] *= (MAX_SHIFT * dx / size[too_big])[:, None]
+    return dr
+
+
+@njit(cache=True, parallel=True)
+def _fluid_mean(offsets, indices, w, fluid_volumes, f, rows, out):
+    """out_i = the W-weighted mean of f over the fluid neighbours of each particle in rows."""
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        if not rows[i]:
+            continue
+        a = b = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            v = fluid_volumes[indices[k]] * w[k]
+            a += v * f[indices[k]]
+            b += v
+        out[i] = a / b if b > 0.0 else 0.0
+
+
+def fluid_kernel_sum(geom, fluid_volumes, kernel):
+    """k_i = V_i W(0) + sum over the fluid neighbours j of V_j W_ij (fluid_volumes: the
+    volumes, 0 at walls): the fluid's packing, without the wall particles, which put
+    k 14-20% above the interior value within 2 dx of a wall even in still water."""
+    w0 = self_weight(geom.nb.h, kernel)
+    return kernel_moments(geom.nb.offsets, geom.nb.indices, geom.w, geom.nb.e, fluid_volumes, w0)[0]
+
+
+def compression_shift(geom, fluid, fluid_volumes, k0, coefficient, dx, kernel):
+    """The compression shift (not in the paper; physics.compression_shift):
+
+        excess_i = max(k_i / k0 - 1 - COMPRESSION_DEAD_ZONE, 0)   at interior fluid particles
+        dr_i     = -S dx h G_i(excess)
+
+    with k the fluid kernel sum (:func:`fluid_kernel_sum`) and k0 its value inside the
+    still lattice. The explicit projection makes u divergence-free at r^n only, so the
+    volume error of each move is never corrected: after a wall impact particles pile
+    into clumps (125 neighbours where a lattice has 20) and are thrown out
+    (docs/stability.md). The shift moves them down the excess density. Wall particles
+    take the mean excess of their fluid neighbours (excess 0 there would push a
+    compressed particle into the wall); free-surface particles and walls do not move."""
+    k = fluid_kernel_sum(geom, fluid_volumes, kernel)
+    interior = fluid & ~geom.free_surface
+    excess = np.where(interior, np.maximum(k / k0 - 1.0 - COMPRESSION_DEAD_ZONE, 0.0), 0.0)
+    walls = ~fluid & ~geom.dry
+    _fluid_mean(geom.nb.offsets, geom.nb.indices, geom.w, fluid_volumes, excess.copy(), walls, excess)
+    dr = -coefficient * dx * geom.nb.h * geom.ops.gradient(excess)
+    dr[~np.isfinite(dr) | ~interior[:, None]] = 0.0
     return dr
 
 

@@ -39,7 +39,7 @@ from .physics import (
     viscous_laplacian_coefficients,
 )
 from .pressure import pressure_rhs, restore_reuse, reuse_state, solve_pressure
-from .shifting import limit_to_walls, shift_vectors, taylor_correct
+from .shifting import cap_shift, compression_shift, fluid_kernel_sum, limit_to_walls, shift_vectors, taylor_correct
 from .surface import submerged_counts
 
 ANDERSON_DEPTH = 3  # iterates kept by numerics.acceleration = "anderson"
@@ -165,6 +165,13 @@ class Stepper:
         self.preconditioner = {}
         # candidate neighbour pairs kept over passes and steps (the same lists as a search)
         self.neighbours = VerletList(n.neighbour_skin * n.dx)
+        # physics.compression_shift: the fluid kernel sum inside the still lattice (its k0)
+        self.fluid_volumes = self.volumes * self.fluid
+        self.still_kernel_sum = None
+        if ph.compression_shift > 0.0:
+            geom0 = self.geometry(particles.positions)
+            k = fluid_kernel_sum(geom0, self.fluid_volumes, n.kernel)
+            self.still_kernel_sum = float(np.median(k[self.fluid & ~geom0.free_surface]))
 
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
@@ -424,9 +431,14 @@ class Stepper:
     def shift(self, state, geom, dt):
         """Particle shifting after the step; returns the shifted state (a copy)."""
         ph = self.scene.physics
-        if ph.shifting == 0.0:
+        if ph.shifting == 0.0 and ph.compression_shift == 0.0:
             return state
-        dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx, ph.shifting_surface)
+        dr = np.zeros_like(state.positions)
+        if ph.shifting > 0.0:
+            dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx, ph.shifting_surface)
+        if ph.compression_shift > 0.0:
+            dr = cap_shift(dr + compression_shift(geom, self.fluid, self.fluid_volumes, self.still_kernel_sum,
+                                                  ph.compression_shift, self.dx, self.scene.numerics.kernel), self.dx)
         r = limit_to_walls(state.positions, state.positions + dr, self.walls, self.margin)
         dr = r - state.positions
         u = taylor_correct(geom, state.velocity, dr)

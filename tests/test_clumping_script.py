@@ -32,24 +32,23 @@ def test_clump_statistics_of_a_lattice_and_of_a_compressed_patch():
     assert top > 30 and many > 0 and np.isclose(closest, 0.6)
 
 
-def test_the_experiment_changes_the_run_only_when_asked_and_undoes_its_patches(tmp_path):
-    """No source and no shift: the plain run, byte for byte. A source, or a shift:
-    another run (the patches act). Afterwards the solver's functions are its own."""
+def test_the_experiment_changes_the_run_only_when_asked_and_undoes_its_patch(tmp_path):
+    """No source: the plain run, byte for byte. A source: another run (the patch
+    acts). Afterwards the solver's right-hand side is its own again."""
     import sph.stepping
     from sph.pressure import pressure_rhs
     from sph.scene import load_scene
-    from sph.shifting import shift_vectors
     from sph.simulation import run
 
     # a column falling onto the bed: compressed at the impact within 0.1 s
-    sets = ["numerics.dx=0.05", "numerics.end_time=0.1", "numerics.scheme=explicit", "physics.shifting=0.1"]
+    sets = ["numerics.dx=0.05", "numerics.end_time=0.1", "numerics.scheme=explicit"]
     script = load()
     run(load_scene(ROOT / "cases" / "zhou_1999.toml", overrides=sets), tmp_path / "plain", quiet=True)
     plain = (tmp_path / "plain" / "probes.csv").read_text()
     probes = {}
-    for name, extra in [("none", []), ("source", ["--alpha", "0.05"]), ("shift", ["--shift", "0.5"])]:
-        script.main(["run", str(tmp_path / name), *extra, *[f"--set={s}" for s in sets]])
+    for name, alpha in [("none", "0"), ("source", "0.05")]:
+        script.main(["run", str(tmp_path / name), "--alpha", alpha, *[f"--set={s}" for s in sets]])
         probes[name] = (tmp_path / name / "probes.csv").read_text()
-        assert sph.stepping.pressure_rhs is pressure_rhs and sph.stepping.shift_vectors is shift_vectors
+        assert sph.stepping.pressure_rhs is pressure_rhs
     assert probes["none"] == plain and len(plain.splitlines()) > 10
-    assert probes["source"] != plain and probes["shift"] != plain
+    assert probes["source"] != plain

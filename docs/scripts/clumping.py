@@ -2,7 +2,7 @@
 docs/performance.md (session 5).
 
     python docs/scripts/clumping.py stats RUN_DIR [RUN_DIR ...] [--dx DX] [--times 1.0 1.5 2.0]
-    python docs/scripts/clumping.py run OUT [--alpha A] [--shift S] [--dead D] [--smooth] [--walls]
+    python docs/scripts/clumping.py run OUT --alpha A [--dead D] [--smooth] [--walls]
                                         [--set key=value ...]
 
 stats: for the frames nearest the given times (from the run's particles.pvd), the largest
@@ -19,11 +19,9 @@ solver: the right-hand side of every interior fluid row gets
 k_i the kernel sum of particle i over its fluid neighbours and itself (--walls: all
 neighbours), k_0 the median of the interior fluid's k at the first use (the first
 step, before the flow has moved), --smooth: kappa
-Shepard-averaged over the fluid neighbours first. --shift S instead (or as well)
-moves the particles: the shift gets -S dx h G_i(max(kappa - dead, 0)) at interior
-fluid particles, within the shift's cap of 0.2 dx (it needs physics.shifting > 0: the
-shift is only computed then). kappa is 0 at wall particles, so next to a wall its
-gradient points away from the wall: a known flaw of the prototype. The run's errors against Zhou et
+Shepard-averaged over the fluid neighbours first. (The compression shift, the
+other remedy tried, is a solver option: physics.compression_shift, sph/shifting.py;
+run it with --alpha 0 --set physics.compression_shift=S.) The run's errors against Zhou et
 al. are printed at the end (for runs that reach t = 1 s). With numerics.projections > 1
 the source would be added to every projection's right-hand side: use 1.
 """
@@ -42,7 +40,6 @@ import sph.stepping as stepping  # noqa: E402
 from sph.neighbours import find_neighbours  # noqa: E402
 from sph.particles import FLUID, scene_particles  # noqa: E402
 from sph.scene import load_scene  # noqa: E402
-from sph.shifting import MAX_SHIFT  # noqa: E402
 from sph.simulation import run  # noqa: E402
 from sph.surface import kernel_moments, self_weight  # noqa: E402
 from sph.validation import read_probes, scene_errors  # noqa: E402
@@ -90,8 +87,6 @@ def _shepard(offsets, indices, w, volumes, f, w0):
 
 def experiment(args):
     scene = load_scene(ROOT / "cases" / "zhou_1999.toml", overrides=args.set)
-    if args.shift and scene.physics.shifting == 0.0:
-        raise SystemExit("--shift: needs physics.shifting > 0 (the shift is computed only then)")
     ps = scene_particles(scene)
     volumes = ps.volumes if args.walls else ps.volumes * (ps.kind == FLUID)
     plain = stepping.pressure_rhs
@@ -108,33 +103,11 @@ def experiment(args):
             kappa = _shepard(geom.nb.offsets, geom.nb.indices, geom.w, volumes, kappa, w0)
         return np.where(rows, b - args.alpha * rho / dt**2 * np.maximum(kappa - args.dead, 0.0), b)
 
-    plain_shift = stepping.shift_vectors
-
-    def shift(geom, velocity, fluid, dt, beta, dx, surface_mode="tangential"):
-        dr = plain_shift(geom, velocity, fluid, dt, beta, dx, surface_mode)
-        if args.shift == 0.0:
-            return dr
-        w0 = self_weight(geom.nb.h, scene.numerics.kernel)
-        k, _, _ = kernel_moments(geom.nb.offsets, geom.nb.indices, geom.w, geom.nb.e, volumes, w0)
-        rows = fluid & ~geom.free_surface
-        reference.setdefault("k0", float(np.median(k[rows])))
-        excess = np.where(rows, np.maximum(k / reference["k0"] - 1.0 - args.dead, 0.0), 0.0)
-        push = geom.ops.gradient(excess)
-        push[~np.isfinite(push) | ~rows[:, None]] = 0.0
-        dr = dr - args.shift * dx * geom.nb.h * push
-        size = np.linalg.norm(dr, axis=1)
-        big = size > MAX_SHIFT * dx
-        dr[big] *= (MAX_SHIFT * dx / size[big])[:, None]
-        return dr
-
-    if args.alpha:
-        stepping.pressure_rhs = rhs
-    stepping.shift_vectors = shift
+    stepping.pressure_rhs = rhs
     try:
         summary = run(scene, args.out, quiet=True)
     finally:
         stepping.pressure_rhs = plain
-        stepping.shift_vectors = plain_shift
     print(summary["status"], summary["final_time"], f"{summary['wall_clock_s']:.0f} s", summary["message"])
     if summary["final_time"] >= 1.0:  # the errors need the impact (t = 0.7-0.9 s) and after
         errors = scene_errors(scene, read_probes(Path(args.out) / "probes.csv"))
@@ -151,9 +124,7 @@ def main(argv=None):
     s.add_argument("--times", type=float, nargs="+", default=[1.0, 1.5, 2.0])
     r = sub.add_parser("run")
     r.add_argument("out")
-    r.add_argument("--alpha", type=float, default=0.0, help="compression source coefficient")
-    r.add_argument("--shift", type=float, default=0.0,
-                   help="compression shift: dr -= SHIFT dx h G(max(kappa - dead, 0)), instead of or with the source")
+    r.add_argument("--alpha", type=float, required=True, help="compression source coefficient")
     r.add_argument("--dead", type=float, default=0.0)
     r.add_argument("--smooth", action="store_true")
     r.add_argument("--walls", action="store_true", help="wall particles in the kernel sum too")
