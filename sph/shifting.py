@@ -23,6 +23,7 @@ shrink as the particle speeds up.
 import numpy as np
 from numba import njit, prange
 
+from .kernel import kernel_code, kernel_value
 from .surface import kernel_moments, self_weight
 
 MAX_SHIFT = 0.2  # |dr_i| at most this fraction of dx
@@ -90,6 +91,17 @@ def _fluid_mean(offsets, indices, w, fluid_volumes, f, rows, out):
         out[i] = a / b if b > 0.0 else 0.0
 
 
+def lattice_kernel_sum(dx, h, kernel, volume):
+    """The fluid kernel sum of a particle inside a still square lattice of spacing dx
+    (every particle of the given volume): the compression shift's reference k0,
+    independent of how much of a coarse tank lies within h of a wall."""
+    m = int(np.ceil(h / dx))
+    i, j = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1))
+    r = dx * np.hypot(i, j).ravel()
+    r = r[r < h]  # the particle itself (r = 0) included
+    return float(volume * sum(kernel_value(x, h, kernel_code(kernel)) for x in r))
+
+
 def fluid_kernel_sum(geom, fluid_volumes, kernel):
     """k_i = V_i W(0) + sum over the fluid neighbours j of V_j W_ij (fluid_volumes: the
     volumes, 0 at walls): the fluid's packing, without the wall particles, which put
@@ -105,7 +117,7 @@ def compression_shift(geom, fluid, fluid_volumes, k0, coefficient, dx, kernel):
         dr_i     = -S dx h G_i(excess)
 
     with k the fluid kernel sum (:func:`fluid_kernel_sum`) and k0 its value inside the
-    still lattice. The explicit projection makes u divergence-free at r^n only, so the
+    still lattice (:func:`lattice_kernel_sum`). The explicit projection makes u divergence-free at r^n only, so the
     volume error of each move is never corrected: after a wall impact particles pile
     into clumps (125 neighbours where a lattice has 20) and are thrown out
     (docs/stability.md). The shift moves them down the excess density. Wall particles

@@ -39,7 +39,7 @@ from .physics import (
     viscous_laplacian_coefficients,
 )
 from .pressure import pressure_rhs, restore_reuse, reuse_state, solve_pressure
-from .shifting import cap_shift, compression_shift, fluid_kernel_sum, limit_to_walls, shift_vectors, taylor_correct
+from .shifting import cap_shift, compression_shift, lattice_kernel_sum, limit_to_walls, shift_vectors, taylor_correct
 from .surface import submerged_counts
 
 ANDERSON_DEPTH = 3  # iterates kept by numerics.acceleration = "anderson"
@@ -169,9 +169,7 @@ class Stepper:
         self.fluid_volumes = self.volumes * self.fluid
         self.still_kernel_sum = None
         if ph.compression_shift > 0.0:
-            geom0 = self.geometry(particles.positions)
-            k = fluid_kernel_sum(geom0, self.fluid_volumes, n.kernel)
-            self.still_kernel_sum = float(np.median(k[self.fluid & ~geom0.free_surface]))
+            self.still_kernel_sum = lattice_kernel_sum(n.dx, n.h, n.kernel, float(np.median(self.volumes[self.fluid])))
 
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
