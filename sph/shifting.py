@@ -76,21 +76,6 @@ def cap_shift(dr, dx):
     return dr
 
 
-@njit(cache=True, parallel=True)
-def _fluid_mean(offsets, indices, w, fluid_volumes, f, rows, out):
-    """out_i = the W-weighted mean of f over the fluid neighbours of each particle in rows."""
-    n = offsets.shape[0] - 1
-    for i in prange(n):
-        if not rows[i]:
-            continue
-        a = b = 0.0
-        for k in range(offsets[i], offsets[i + 1]):
-            v = fluid_volumes[indices[k]] * w[k]
-            a += v * f[indices[k]]
-            b += v
-        out[i] = a / b if b > 0.0 else 0.0
-
-
 def lattice_kernel_sum(dx, h, kernel, volume):
     """The fluid kernel sum of a particle inside a still square lattice of spacing dx
     (every particle of the given volume): the compression shift's reference k0,
@@ -102,12 +87,22 @@ def lattice_kernel_sum(dx, h, kernel, volume):
     return float(volume * sum(kernel_value(x, h, kernel_code(kernel)) for x in r))
 
 
-def fluid_kernel_sum(geom, fluid_volumes, kernel):
+def fluid_kernel_sum(geom, fluid_volumes, kernel, rows=None):
     """k_i = V_i W(0) + sum over the fluid neighbours j of V_j W_ij (fluid_volumes: the
-    volumes, 0 at walls): the fluid's packing, without the wall particles, which put
-    k 14-20% above the interior value within 2 dx of a wall even in still water."""
+    volumes, 0 at walls), in ``rows`` (default all): the fluid's packing, without the
+    wall particles, which put k 14-20% above the interior value within 2 dx of a wall
+    even in still water."""
     w0 = self_weight(geom.nb.h, kernel)
-    return kernel_moments(geom.nb.offsets, geom.nb.indices, geom.w, geom.nb.e, fluid_volumes, w0)[0]
+    return kernel_moments(geom.nb.offsets, geom.nb.indices, geom.w, geom.nb.e, fluid_volumes, w0, rows)[0]
+
+
+def _fluid_mean(geom, fluid_volumes, f, rows):
+    """The W-weighted mean of f over the fluid neighbours of each particle in rows
+    (0 elsewhere, and where a row has no fluid neighbour)."""
+    nb = geom.nb
+    weighted = kernel_moments(nb.offsets, nb.indices, geom.w, nb.e, fluid_volumes * f, 0.0, rows)[0]
+    total = kernel_moments(nb.offsets, nb.indices, geom.w, nb.e, fluid_volumes, 0.0, rows)[0]
+    return np.divide(weighted, total, out=np.zeros_like(total), where=total > 0.0)
 
 
 def compression_shift(geom, fluid, fluid_volumes, k0, coefficient, dx, kernel):
@@ -116,18 +111,19 @@ def compression_shift(geom, fluid, fluid_volumes, k0, coefficient, dx, kernel):
         excess_i = max(k_i / k0 - 1 - COMPRESSION_DEAD_ZONE, 0)   at interior fluid particles
         dr_i     = -S dx h G_i(excess)
 
-    with k the fluid kernel sum (:func:`fluid_kernel_sum`) and k0 its value inside the
-    still lattice (:func:`lattice_kernel_sum`). The explicit projection makes u divergence-free at r^n only, so the
-    volume error of each move is never corrected: after a wall impact particles pile
-    into clumps (125 neighbours where a lattice has 20) and are thrown out
-    (docs/stability.md). The shift moves them down the excess density. Wall particles
-    take the mean excess of their fluid neighbours (excess 0 there would push a
-    compressed particle into the wall); free-surface particles and walls do not move."""
-    k = fluid_kernel_sum(geom, fluid_volumes, kernel)
+    with k the fluid kernel sum (:func:`fluid_kernel_sum`) and k0 its value inside
+    the still lattice (:func:`lattice_kernel_sum`). The explicit projection makes u
+    divergence-free at r^n only, so the volume error of each move is never corrected:
+    after a wall impact particles pile into clumps (125 neighbours where a lattice has
+    20) and are thrown out (docs/stability.md). The shift moves them down the excess
+    density. Wall particles take the mean excess of their fluid neighbours (excess 0
+    there would push a compressed particle into the wall); free-surface particles and
+    walls do not move."""
     interior = fluid & ~geom.free_surface
+    k = fluid_kernel_sum(geom, fluid_volumes, kernel, interior)
     excess = np.where(interior, np.maximum(k / k0 - 1.0 - COMPRESSION_DEAD_ZONE, 0.0), 0.0)
     walls = ~fluid & ~geom.dry
-    _fluid_mean(geom.nb.offsets, geom.nb.indices, geom.w, fluid_volumes, excess.copy(), walls, excess)
+    excess = np.where(walls, _fluid_mean(geom, fluid_volumes, excess, walls), excess)
     dr = -coefficient * dx * geom.nb.h * geom.ops.gradient(excess)
     dr[~np.isfinite(dr) | ~interior[:, None]] = 0.0
     return dr

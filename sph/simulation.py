@@ -241,7 +241,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                     stats.retries += 1
             check_state(stepper, new, speed_limit)
             breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
-            if scene.physics.shifting > 0 or scene.physics.compression_shift > 0:
+            if stepper.shifts:
                 new = stepper.shift(new, rep.geometry, dt)
                 geom = None
             else:

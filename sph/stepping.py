@@ -168,6 +168,8 @@ class Stepper:
         # physics.compression_shift: the fluid kernel sum inside the still lattice (its k0)
         self.fluid_volumes = self.volumes * self.fluid
         self.still_kernel_sum = None
+        # particles are shifted after a step (the paper's shifting, the compression shift)
+        self.shifts = ph.shifting > 0.0 or ph.compression_shift > 0.0
         if ph.compression_shift > 0.0:
             self.still_kernel_sum = lattice_kernel_sum(n.dx, n.h, n.kernel, float(np.median(self.volumes[self.fluid])))
 
@@ -429,7 +431,7 @@ class Stepper:
     def shift(self, state, geom, dt):
         """Particle shifting after the step; returns the shifted state (a copy)."""
         ph = self.scene.physics
-        if ph.shifting == 0.0 and ph.compression_shift == 0.0:
+        if not self.shifts:
             return state
         dr = np.zeros_like(state.positions)
         if ph.shifting > 0.0:

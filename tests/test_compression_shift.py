@@ -57,7 +57,7 @@ def test_walls_take_the_fluid_excess_so_uniform_compression_pushes_nothing_into_
     import sph.shifting as shifting
 
     scene, ps, st = stepper()
-    monkeypatch.setattr(shifting, "fluid_kernel_sum", lambda geom, v, kernel: np.full(ps.n, 1.3 * st.still_kernel_sum))
+    monkeypatch.setattr(shifting, "fluid_kernel_sum", lambda geom, v, kernel, rows=None: np.full(ps.n, 1.3 * st.still_kernel_sum))
     dr, geom = shift_at(st, ps.positions)
     x, y = ps.positions[:, 0], ps.positions[:, 1]
     bottom = st.fluid & (y < 2 * DX) & (x > 3 * DX) & (x < 9 * DX)  # away from the side wall and the surface
