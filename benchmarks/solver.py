@@ -3,6 +3,7 @@
     python benchmarks/solver.py [--scene cases/zhou_1999.toml] [--warmup 100] [--steps 50]
                                 [--set key=value ...] [--scaling 1e4,1e5,1e6]
                                 [--compare "label: key=value ..." ... [--repeats 3]]
+                                [--versions TREE_A TREE_B ... [--repeats 3]]
 
 Table 1 (per scheme: the scene's own settings, Anderson mixing, and the explicit
 projection at C = 0.05 and 0.2; SCHEMES below): it skips --warmup steps (so that the
@@ -15,17 +16,28 @@ rest (predictor, corrector, viscous and shifting terms, bookkeeping), then
 microseconds per particle and iteration and the wall-clock per simulated second.
 
 Table 2 (--scaling): a still tank of N particles (hydrostatic_tank.toml widened),
-a few implicit steps, the cost per particle and iteration of each phase: how the
-cost grows from 10^4 to 10^6 particles.
+--steps implicit steps (default 5 here) after two, the cost per particle and
+iteration of each phase: how the cost grows from 10^4 to 10^6 particles. A kept ILU
+is rebuilt now and then (the builds column): a build in the window costs the solve
+column several times its application cost.
 
 Table 3 (--compare): settings side by side, each from the same developed state,
 alternating, medians: how one change was measured (docs/performance.md).
+
+Table 4 (--versions): the same, for source trees instead of settings (e.g. a clean
+checkout of the last commit beside the working tree): each tree's `sph` runs in a
+process of its own (PYTHONPATH), from a state that the first tree's warm-up saved,
+so two versions of the code are timed on one state and their results compared.
 
 The phases are timed by wrapping the functions that do them (no change to the
 solver), so the numbers add up to the measured wall-clock of the steps.
 """
 import argparse
+import json
 import os
+import subprocess
+import sys
+import tempfile
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -138,11 +150,11 @@ def table(rows):
               f"{r['builds_per_step']:.2f} |", flush=True)
 
 
-def scaling(sizes, sets):
-    """Still tank of about N particles, implicit, 3 steps after 2 warm-up steps."""
+def scaling(sizes, sets, steps=5):
+    """Still tank of about N particles, implicit, ``steps`` steps after 2 warm-up steps."""
     print("\n| N particles | iterations/step | " + " | ".join(f"{k} [us/p/it]" for k in (*PHASES, "rest"))
-          + " | total [us/p/it] | threads |")
-    print("|" + "---|" * (len(PHASES) + 5))
+          + " | total [us/p/it] | threads | ILU builds/step |")
+    print("|" + "---|" * (len(PHASES) + 6))
     for n in sizes:
         height = 0.5
         dx = height / 40
@@ -150,10 +162,10 @@ def scaling(sizes, sets):
         scene = load_scene(ROOT / "cases" / "hydrostatic_tank.toml", overrides=[
             f"tank.length={length}", f"water=[{{x = [0.0, {length}], y = [0.0, {height}]}}]",
             f"numerics.dx={dx}", "probes=[]", *sets])
-        r = measure(scene, 3, warmup=2)
+        r = measure(scene, steps, warmup=2)
         per_p = {k: 1e3 * v / r["all"] for k, v in r["ms_per_iteration"].items()}
         print(f"| {r['all']:.3g} | {r['iterations']:.1f} | " + " | ".join(f"{per_p[k]:.2f}" for k in (*PHASES, "rest"))
-              + f" | {r['us_per_particle_iteration']:.2f} | {r['threads']} |", flush=True)
+              + f" | {r['us_per_particle_iteration']:.2f} | {r['threads']} | {r['builds_per_step']:.2f} |", flush=True)
 
 
 def compare(scene_path, sets, configs, steps, warmup, repeats):
@@ -187,28 +199,103 @@ def compare(scene_path, sets, configs, steps, warmup, repeats):
         print(f"| {label} | {ms:.1f} | {times[label][0][1]:.2f} | {dp:.1e} | {dr:.1e} |", flush=True)
 
 
+def _child(tree, args):
+    """Run this script with the `sph` of source tree ``tree``; its last line (JSON)."""
+    env = {**os.environ, "PYTHONPATH": str(Path(tree).resolve())}
+    done = subprocess.run([sys.executable, __file__, *args], env=env, capture_output=True, text=True)
+    if done.returncode:
+        raise RuntimeError(f"{tree}: {done.stderr.strip()[-2000:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _child_main(args):
+    """One tree's part of --versions: ``warmup`` saves the state after --warmup steps;
+    ``time`` starts from it, takes one untimed step, times --steps and saves the final state."""
+    import sph
+
+    scene = load_scene(args.scene, overrides=args.set)
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    if args.child == "warmup":
+        s, _, _ = advance(st, State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n)), args.warmup)
+        np.savez(args.state, positions=s.positions, velocity=s.velocity, pressure=s.pressure, time=s.time, step=s.step)
+        print(json.dumps({"time": s.time, "particles": ps.n, "sph": sph.__file__}))
+        return
+    d = np.load(args.state)
+    s = State(d["positions"], d["velocity"], d["pressure"], float(d["time"]), int(d["step"]))
+    s, _, _ = advance(st, s, 1)
+    t0 = time.perf_counter()
+    s, its, _ = advance(st, s, args.steps)
+    ms = 1e3 * (time.perf_counter() - t0) / args.steps
+    np.savez(args.final, positions=s.positions, pressure=s.pressure)
+    print(json.dumps({"ms": ms, "passes": its / args.steps, "sph": sph.__file__, "dx": scene.numerics.dx,
+                      "pressure_scale": scene.pressure_scale}))
+
+
+def versions(scene_path, sets, trees, steps, warmup, repeats):
+    """Table 4 (--versions): the scene in each source tree, from one saved state,
+    alternating --repeats times; medians, and the largest differences of each
+    final state from the first tree's (0 where a change keeps results bit for bit)."""
+    common = ["--scene", str(Path(scene_path).resolve()), *(f"--set={x}" for x in sets)]
+    times = {tree: [] for tree in trees}
+    with tempfile.TemporaryDirectory() as tmp:
+        state = str(Path(tmp) / "start.npz")
+        start = _child(trees[0], ["--child", "warmup", *common, "--warmup", str(warmup), "--state", state])
+        final, info = {}, {}
+        for _ in range(repeats):
+            for k, tree in enumerate(trees):
+                final[tree] = str(Path(tmp) / f"final_{k}.npz")
+                info[tree] = _child(tree, ["--child", "time", *common, "--steps", str(steps), "--state", state,
+                                           "--final", final[tree]])
+                times[tree].append(info[tree]["ms"])
+        ref = np.load(final[trees[0]])
+        print(f"\n{start['particles']} particles from t = {start['time']:.3f} s; median of {repeats} alternating "
+              f"repeats of {steps} steps\n")
+        print("| source tree | sph imported from | ms per step (range) | passes per step | max dp from the first row [rho g H] | "
+              "max dr [dx] |")
+        print("|---|---|---|---|---|---|")
+        for tree in trees:
+            f, r = np.load(final[tree]), info[tree]
+            dp = np.max(np.abs(f["pressure"] - ref["pressure"])) / r["pressure_scale"]
+            dr = np.max(np.abs(f["positions"] - ref["positions"])) / r["dx"]
+            t = times[tree]
+            print(f"| {tree} | {Path(r['sph']).parent} | {np.median(t):.1f} ({min(t):.1f}-{max(t):.1f}) | {r['passes']:.2f} | {dp:.1e} | "
+                  f"{dr:.1e} |", flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=str(ROOT / "cases" / "zhou_1999.toml"))
-    ap.add_argument("--steps", type=int, default=50)
+    ap.add_argument("--steps", type=int, default=None, help="timed steps (default 50; 5 with --scaling)")
     ap.add_argument("--warmup", type=int, default=100)
     ap.add_argument("--set", action="append", default=[])
     ap.add_argument("--scaling", default=None, help="comma-separated particle counts, e.g. 1e4,1e5,1e6")
     ap.add_argument("--compare", action="append", default=None, metavar='"LABEL: key=value ..."',
                     help="settings to time side by side on one saved state (repeatable)")
-    ap.add_argument("--repeats", type=int, default=3, help="alternating repeats of --compare")
+    ap.add_argument("--versions", nargs="+", default=None, metavar="TREE",
+                    help="source trees (folders holding sph/) to time side by side on one saved state")
+    ap.add_argument("--repeats", type=int, default=3, help="alternating repeats of --compare or --versions")
+    ap.add_argument("--child", choices=("warmup", "time"), help=argparse.SUPPRESS)
+    ap.add_argument("--state", help=argparse.SUPPRESS)
+    ap.add_argument("--final", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.child:
+        _child_main(args)
+        return
+    if args.versions:
+        versions(args.scene, args.set, args.versions, args.steps or 50, args.warmup, args.repeats)
+        return
     if args.compare:
         configs = [(label.strip(), extra.split()) for label, _, extra in (c.partition(":") for c in args.compare)]
-        compare(args.scene, args.set, configs, args.steps, args.warmup, args.repeats)
+        compare(args.scene, args.set, configs, args.steps or 50, args.warmup, args.repeats)
         return
     if args.scaling:
-        scaling([int(float(x)) for x in args.scaling.split(",")], args.set)
+        scaling([int(float(x)) for x in args.scaling.split(",")], args.set, args.steps or 5)
         return
     rows = []
     for scheme, extra in SCHEMES:
         scene = load_scene(args.scene, overrides=[*args.set, *extra])
-        rows.append((scheme, measure(scene, args.steps, args.warmup)))
+        rows.append((scheme, measure(scene, args.steps or 50, args.warmup)))
     table(rows)
 
 

@@ -11,7 +11,7 @@ Both integrate to 1 over the plane.
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 QUADRATIC = 0
 WENDLAND = 1
@@ -51,11 +51,11 @@ def kernel_derivative(r, h, kernel):
     return -12.0 / (math.pi * h**3) * (1.0 - q)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _kernel_arrays(r, h, kernel):
     w = np.empty_like(r)
     dw = np.empty_like(r)
-    for k in range(r.shape[0]):
+    for k in prange(r.shape[0]):
         w[k] = kernel_value(r[k], h, kernel)
         dw[k] = kernel_derivative(r[k], h, kernel)
     return w, dw

@@ -102,8 +102,17 @@ def pair_weights(nb, kernel="quadratic", weight="paper", kernel_values=None):
     w, dw = _kernel_arrays(nb.r, nb.h, kernel_code(kernel)) if kernel_values is None else kernel_values
     if weight == "fm11":
         return w, dw, dw
-    phi = np.divide(w, nb.r, out=np.zeros_like(w), where=nb.r > 0.0)
-    return w, dw, phi
+    return w, dw, _paper_weight(w, nb.r)
+
+
+@njit(cache=True, parallel=True)
+def _paper_weight(w, r):
+    """phi_ij = W_ij / r_ij (0 at r = 0)."""
+    phi = np.zeros_like(w)
+    for k in prange(w.shape[0]):
+        if r[k] > 0.0:
+            phi[k] = w[k] / r[k]
+    return phi
 
 
 def build_operators(nb, volumes, scheme="consistent", weight="paper", kernel="quadratic", kernel_values=None):

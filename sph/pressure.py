@@ -157,7 +157,7 @@ def _preconditioner(A, kind):
         # minimum degree on A^T + A: 2-3 times cheaper to factor than COLAMD here, and
         # a better preconditioner (benchmarks/pressure.py)
         ilu = spla.spilu(A.tocsc(), drop_tol=1e-4, fill_factor=10, permc_spec="MMD_AT_PLUS_A")
-        return spla.LinearOperator(A.shape, ilu.solve)
+        return spla.LinearOperator(A.shape, ilu.solve, dtype=np.float64)  # (no dtype: SciPy probes with a solve)
     if kind == "amg":
         import pyamg
 
@@ -172,8 +172,8 @@ def _krylov(A, b, x0, M, rtol, maxiter):
     """BiCGSTAB, then GMRES from where it stopped if it did not reach ``rtol``
     (BiCGSTAB can break down; GMRES cannot), each within ``maxiter`` preconditioner
     applications (two per BiCGSTAB iteration, one per GMRES one; GMRES in whole
-    restarts), so a solve that fails costs up to about 2 maxiter. Returns x and the
-    number of applications."""
+    restarts), so a solve that fails costs up to about 2 maxiter. Returns x, the
+    number of applications and ||b - A x||."""
     count = [0]
     apply = (lambda v: v) if M is None else M.matvec
 
@@ -181,19 +181,20 @@ def _krylov(A, b, x0, M, rtol, maxiter):
         count[0] += 1
         return apply(v)
 
-    P = spla.LinearOperator(A.shape, counted)
+    P = spla.LinearOperator(A.shape, counted, dtype=np.float64)  # a dtype, or SciPy probes (and counts) one call
     norm_b = np.linalg.norm(b)
     x, _ = spla.bicgstab(A, b, x0=x0, rtol=rtol, atol=0.0, maxiter=max(maxiter // 2, 1), M=P)
-    if np.all(np.isfinite(x)) and np.linalg.norm(b - A @ x) <= rtol * norm_b:
-        return x, count[0]
+    residual = np.linalg.norm(b - A @ x)  # NaN where x is not finite
+    if residual <= rtol * norm_b:
+        return x, count[0], residual
     start = x0  # GMRES from the better of BiCGSTAB's result and the initial guess
     if np.all(np.isfinite(x)):
         r0 = norm_b if x0 is None else np.linalg.norm(b - A @ x0)
-        if np.linalg.norm(b - A @ x) < r0:
+        if residual < r0:
             start = x
     restart = min(60, maxiter)
     x, _ = spla.gmres(A, b, x0=start, rtol=rtol, atol=0.0, restart=restart, maxiter=-(-maxiter // restart), M=P)
-    return x, count[0]
+    return x, count[0], np.linalg.norm(b - A @ x)
 
 
 def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, reuse=None):
@@ -217,18 +218,19 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
     if A.shape[0] == 0 or norm_b == 0.0:
         return np.zeros(A.shape[0]), SolveInfo(0, 0.0, 0.0, 0.0, 0.0, A.shape[0], preconditioner)
     iterations = 0
-    converged = lambda x: np.linalg.norm(b - A @ x) <= max(10 * rtol, 1e-8) * norm_b
+    accept = max(10 * rtol, 1e-8) * norm_b  # the largest ||b - A x|| accepted
     if preconditioner == "direct":
         t1 = time.perf_counter()
         x = spla.spsolve(A.tocsc(), b)
+        residual = np.linalg.norm(b - A @ x)
     else:
         x = None
         if (reuse is not None and reuse.get("shape") == A.shape and reuse.get("kind") == preconditioner
                 and not reuse.get("stale")):
             t1 = time.perf_counter()
             fresh = reuse["fresh_iterations"]
-            x, iterations = _krylov(A, b, x0, reuse["M"], rtol, fresh + REBUILD_APPLICATIONS)
-            if not converged(x):
+            x, iterations, residual = _krylov(A, b, x0, reuse["M"], rtol, fresh + REBUILD_APPLICATIONS)
+            if not residual <= accept:
                 x = None
             else:
                 reuse["excess"] = reuse.get("excess", 0) + max(iterations - fresh, 0)
@@ -240,13 +242,13 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
                 raise PressureSolveError(f"pressure preconditioner failed: {exc} "
                                          f"({preconditioner}, {A.shape[0]} unknowns)") from None
             t1 = time.perf_counter()
-            x, fresh = _krylov(A, b, x0, M, rtol, maxiter)
+            x, fresh, residual = _krylov(A, b, x0, M, rtol, maxiter)
             iterations += fresh
             if reuse is not None:
                 reuse.update(shape=A.shape, kind=preconditioner, M=M, matrix=A, fresh_iterations=max(fresh, 2),
                              stale=False, excess=0, builds=reuse.get("builds", 0) + 1)
     t2 = time.perf_counter()
-    residual = float(np.linalg.norm(b - A @ x)) / norm_b
+    residual = float(residual) / norm_b
     info = SolveInfo(iterations, residual, 0.0, t1 - t0, t2 - t1, A.shape[0], preconditioner)
     if not np.isfinite(residual) or residual > max(10 * rtol, 1e-8):
         raise PressureSolveError(

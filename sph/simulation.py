@@ -28,6 +28,7 @@ from .output import (
     save_checkpoint,
     write_summary,
 )
+from .neighbours import count_in
 from .particles import FLUID, WALL, scene_particles
 from .physics import ViscousSolveError
 from .pressure import PressureSolveError
@@ -79,11 +80,9 @@ def divergence_breakdown(geom, kind, div):
     """Mean |div u| over fluid particles: interior (no wall or free-surface
     neighbour), near walls, near the free surface, and all (excluding the
     free-surface particles themselves, where p = 0 and div is not controlled)."""
-    rows = geom.nb.rows()
-    j = geom.nb.indices
-    n = kind.shape[0]
-    near_wall = np.bincount(rows, (kind[j] == WALL) & ~geom.free_surface[j], n) > 0
-    near_surface = np.bincount(rows, geom.free_surface[j] & (kind[j] == FLUID), n) > 0
+    nb = geom.nb
+    near_wall = count_in(nb.offsets, nb.indices, (kind == WALL) & ~geom.free_surface) > 0
+    near_surface = count_in(nb.offsets, nb.indices, geom.free_surface & (kind == FLUID)) > 0
     base = (kind == FLUID) & ~geom.free_surface & np.isfinite(div)
     a = np.abs(div)
 

@@ -195,9 +195,10 @@ def test_krylov_falls_back_to_gmres_where_bicgstab_breaks_down():
     # a rotation: BiCGSTAB breaks down at its first step (r . A r = 0), GMRES solves it
     A = sp.csr_matrix(np.array([[0.0, 1.0], [-1.0, 0.0]]))
     b = np.array([1.0, 0.0])
-    x, applications = _krylov(A, b, None, None, 1e-12, 50)
+    x, applications, residual = _krylov(A, b, None, None, 1e-12, 50)
     np.testing.assert_allclose(A @ x, b, atol=1e-12)
     assert applications >= 1
+    assert residual == np.linalg.norm(b - A @ x)  # the residual it reports is x's
 
 
 def test_a_kept_preconditioner_is_rebuilt_once_its_extra_work_adds_up_to_a_rebuild():

@@ -161,3 +161,46 @@ def test_the_neighbour_skin_changes_nothing_but_the_searches():
     for name in ("positions", "velocity", "pressure"):
         assert np.array_equal(getattr(states[0], name), getattr(states[1], name)), name
     assert searches[0] == 0 and 0 < searches[1] < 25 < passes  # fewer searches than steps, let alone passes
+
+
+def test_divergence_breakdown_classes_each_fluid_particle_by_its_neighbours():
+    """The run's divergence diagnostics: interior fluid (no wall and no free-surface
+    neighbour), near a wall, near the free surface only, and all; checked against a
+    particle-by-particle loop over the neighbour lists of a dam break's first step."""
+    from sph.simulation import divergence_breakdown
+
+    scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[f"numerics.dx={A / 10}"])
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    geom = st.geometry(ps.positions)
+    div = np.random.default_rng(1).normal(size=ps.n)
+    nb, free = geom.nb, geom.free_surface
+    classes = {"interior": [], "wall": [], "surface": [], "all": []}
+    for i in np.nonzero((ps.kind == 0) & ~free)[0]:
+        js = nb.indices[nb.offsets[i]:nb.offsets[i + 1]]
+        wall = np.any((ps.kind[js] == 1) & ~free[js])
+        surface = np.any((ps.kind[js] == 0) & free[js])
+        key = "wall" if wall else "surface" if surface else "interior"
+        classes[key].append(abs(div[i]))
+        classes["all"].append(abs(div[i]))
+    assert all(len(v) > 10 for v in classes.values())  # the case has every class
+    got = divergence_breakdown(geom, ps.kind, div)
+    np.testing.assert_allclose(got, [np.mean(classes[k]) for k in ("interior", "wall", "surface", "all")], rtol=1e-12)
+
+
+def test_keep_freed_memory_sets_glibc_malloc_or_says_it_did_not(monkeypatch):
+    """Stepper keeps freed memory in the heap (sph.stepping.keep_freed_memory): where
+    glibc is there mallopt takes every setting; an environment that sets glibc's own
+    MALLOC_MMAP_THRESHOLD_ is left alone."""
+    import ctypes
+    import os
+
+    from sph.stepping import keep_freed_memory
+
+    try:
+        has_glibc = hasattr(ctypes.CDLL(None), "mallopt")
+    except OSError:
+        has_glibc = False
+    assert keep_freed_memory() is (has_glibc and "MALLOC_MMAP_THRESHOLD_" not in os.environ)
+    monkeypatch.setenv("MALLOC_MMAP_THRESHOLD_", "131072")
+    assert keep_freed_memory() is False
