@@ -33,6 +33,7 @@ The phases are timed by wrapping the functions that do them (no change to the
 solver), so the numbers add up to the measured wall-clock of the steps.
 """
 import argparse
+import importlib
 import json
 import os
 import subprocess
@@ -42,28 +43,38 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from sph.cli import BLAS_THREADS
+try:
+    from sph.cli import BLAS_THREADS
+except ImportError:  # an older tree under --versions
+    BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 for _name in BLAS_THREADS:  # as `sph run` does (sph/cli.py): before numpy is imported
     os.environ.setdefault(_name, "1")
 
 import numpy as np
 
-import sph.geometry as geometry
-import sph.neighbours as neighbours
-import sph.pressure as pressure
 from sph.particles import scene_particles
 from sph.scene import load_scene
 from sph.stepping import State, Stepper, configure_threads
 
 ROOT = Path(__file__).resolve().parents[1]
-PHASES = {  # phase: (module, function name)
-    "neighbours": [(neighbours.VerletList, "search"), (geometry, "restrict")],
-    "operators": [(geometry, "build_operators"), (geometry, "quadratic_gradient"), (geometry, "_kernel_arrays")],
-    "surface": [(geometry, "free_surface"), (geometry, "dry_walls")],
-    "assembly": [(pressure, "assemble")],
-    "solve": [(pressure, "solve_system")],
+PHASES = {  # phase: the functions that do it ("module:owner.function"), looked up when timed
+    "neighbours": ["sph.neighbours:VerletList.search", "sph.geometry:restrict"],
+    "operators": ["sph.geometry:build_operators", "sph.geometry:quadratic_gradient", "sph.geometry:_kernel_arrays"],
+    "surface": ["sph.geometry:free_surface", "sph.geometry:dry_walls"],
+    "assembly": ["sph.pressure:assemble"],
+    "solve": ["sph.pressure:solve_system"],
 }
+
+
+def _owner(target):
+    """(object holding the function, its name) of a PHASES target."""
+    module, _, path = target.partition(":")
+    owner = importlib.import_module(module)
+    *parents, name = path.split(".")
+    for part in parents:
+        owner = getattr(owner, part)
+    return owner, name
 
 
 @contextmanager
@@ -87,7 +98,8 @@ def phase_timers():
         return timed
 
     for name, targets in PHASES.items():
-        for module, attr in targets:
+        for target in targets:
+            module, attr = _owner(target)
             f = getattr(module, attr)
             saved.append((module, attr, f))
             setattr(module, attr, wrap(name, f))
@@ -200,12 +212,21 @@ def compare(scene_path, sets, configs, steps, warmup, repeats):
 
 
 def _child(tree, args):
-    """Run this script with the `sph` of source tree ``tree``; its last line (JSON)."""
-    env = {**os.environ, "PYTHONPATH": str(Path(tree).resolve())}
-    done = subprocess.run([sys.executable, __file__, *args], env=env, capture_output=True, text=True)
+    """Run this script with the `sph` of source tree ``tree``; its last line (JSON).
+    Raises if the tree holds no sph/ or the child imported sph from elsewhere (an
+    installed copy would otherwise be timed against itself)."""
+    root = Path(tree).resolve()
+    if not (root / "sph" / "__init__.py").is_file():
+        raise ValueError(f"--versions: {tree} holds no sph/__init__.py (give the folder that contains sph/)")
+    path = os.pathsep.join(x for x in (str(root), os.environ.get("PYTHONPATH", "")) if x)
+    done = subprocess.run([sys.executable, __file__, *args], env={**os.environ, "PYTHONPATH": path},
+                          capture_output=True, text=True)
     if done.returncode:
         raise RuntimeError(f"{tree}: {done.stderr.strip()[-2000:]}")
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    if Path(out["sph"]).resolve().parent != root / "sph":
+        raise RuntimeError(f"--versions: the run for {tree} imported sph from {out['sph']}")
+    return out
 
 
 def _child_main(args):
@@ -237,28 +258,28 @@ def versions(scene_path, sets, trees, steps, warmup, repeats):
     alternating --repeats times; medians, and the largest differences of each
     final state from the first tree's (0 where a change keeps results bit for bit)."""
     common = ["--scene", str(Path(scene_path).resolve()), *(f"--set={x}" for x in sets)]
-    times = {tree: [] for tree in trees}
+    times = [[] for _ in trees]
     with tempfile.TemporaryDirectory() as tmp:
         state = str(Path(tmp) / "start.npz")
         start = _child(trees[0], ["--child", "warmup", *common, "--warmup", str(warmup), "--state", state])
-        final, info = {}, {}
-        for _ in range(repeats):
-            for k, tree in enumerate(trees):
-                final[tree] = str(Path(tmp) / f"final_{k}.npz")
-                info[tree] = _child(tree, ["--child", "time", *common, "--steps", str(steps), "--state", state,
-                                           "--final", final[tree]])
-                times[tree].append(info[tree]["ms"])
-        ref = np.load(final[trees[0]])
+        final = [str(Path(tmp) / f"final_{k}.npz") for k in range(len(trees))]
+        info = [None] * len(trees)
+        for repeat in range(repeats):
+            order = range(len(trees)) if repeat % 2 == 0 else reversed(range(len(trees)))  # no tree always first
+            for k in order:
+                info[k] = _child(trees[k], ["--child", "time", *common, "--steps", str(steps), "--state", state,
+                                            "--final", final[k]])
+                times[k].append(info[k]["ms"])
+        ref = np.load(final[0])
         print(f"\n{start['particles']} particles from t = {start['time']:.3f} s; median of {repeats} alternating "
               f"repeats of {steps} steps\n")
         print("| source tree | sph imported from | ms per step (range) | passes per step | max dp from the first row [rho g H] | "
               "max dr [dx] |")
         print("|---|---|---|---|---|---|")
-        for tree in trees:
-            f, r = np.load(final[tree]), info[tree]
+        for k, tree in enumerate(trees):
+            f, r, t = np.load(final[k]), info[k], times[k]
             dp = np.max(np.abs(f["pressure"] - ref["pressure"])) / r["pressure_scale"]
             dr = np.max(np.abs(f["positions"] - ref["positions"])) / r["dx"]
-            t = times[tree]
             print(f"| {tree} | {Path(r['sph']).parent} | {np.median(t):.1f} ({min(t):.1f}-{max(t):.1f}) | {r['passes']:.2f} | {dp:.1e} | "
                   f"{dr:.1e} |", flush=True)
 
@@ -279,23 +300,25 @@ def main():
     ap.add_argument("--state", help=argparse.SUPPRESS)
     ap.add_argument("--final", help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.steps is not None and args.steps < 1:
+        ap.error(f"--steps: must be at least 1, got {args.steps}")
     if args.child:
         _child_main(args)
         return
     if args.versions:
-        versions(args.scene, args.set, args.versions, args.steps or 50, args.warmup, args.repeats)
+        versions(args.scene, args.set, args.versions, 50 if args.steps is None else args.steps, args.warmup, args.repeats)
         return
     if args.compare:
         configs = [(label.strip(), extra.split()) for label, _, extra in (c.partition(":") for c in args.compare)]
-        compare(args.scene, args.set, configs, args.steps or 50, args.warmup, args.repeats)
+        compare(args.scene, args.set, configs, 50 if args.steps is None else args.steps, args.warmup, args.repeats)
         return
     if args.scaling:
-        scaling([int(float(x)) for x in args.scaling.split(",")], args.set, args.steps or 5)
+        scaling([int(float(x)) for x in args.scaling.split(",")], args.set, 5 if args.steps is None else args.steps)
         return
     rows = []
     for scheme, extra in SCHEMES:
         scene = load_scene(args.scene, overrides=[*args.set, *extra])
-        rows.append((scheme, measure(scene, args.steps or 50, args.warmup)))
+        rows.append((scheme, measure(scene, 50 if args.steps is None else args.steps, args.warmup)))
     table(rows)
 
 

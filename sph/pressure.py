@@ -184,8 +184,8 @@ def _krylov(A, b, x0, M, rtol, maxiter):
     P = spla.LinearOperator(A.shape, counted, dtype=np.float64)  # a dtype, or SciPy probes (and counts) one call
     norm_b = np.linalg.norm(b)
     x, _ = spla.bicgstab(A, b, x0=x0, rtol=rtol, atol=0.0, maxiter=max(maxiter // 2, 1), M=P)
-    residual = np.linalg.norm(b - A @ x)  # NaN where x is not finite
-    if residual <= rtol * norm_b:
+    residual = np.linalg.norm(b - A @ x)
+    if np.all(np.isfinite(x)) and residual <= rtol * norm_b:
         return x, count[0], residual
     start = x0  # GMRES from the better of BiCGSTAB's result and the initial guess
     if np.all(np.isfinite(x)):

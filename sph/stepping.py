@@ -29,6 +29,7 @@ import numpy as np
 
 from .acceleration import AndersonMixer
 from .geometry import build_geometry, geometry_params
+from .memory import keep_freed_memory
 from .neighbours import VerletList
 from .particles import FLUID, WALL, WALL_IDS
 from .physics import (
@@ -106,34 +107,6 @@ def configure_threads(n_particles, requested=0):
         count = 1 if n_particles < AUTO_SERIAL_BELOW else numba.config.NUMBA_NUM_THREADS
     numba.set_num_threads(count)
     return count
-
-
-# glibc's malloc hands a freed block of more than 32 MB (at first 128 kB) back to the
-# system and maps a new one on the next request: every page of every pair array, of
-# every pass, is faulted in and zeroed again by the kernel. A step allocates and frees
-# the same large arrays pass after pass, so keeping freed memory in the heap makes a
-# pass at 10^5 particles about 17% cheaper (docs/performance.md). The cost: the
-# process keeps its peak memory until it exits.
-M_TRIM_THRESHOLD, M_TOP_PAD, M_MMAP_THRESHOLD = -1, -2, -3  # glibc's mallopt parameters
-KEEP_FREED = {M_MMAP_THRESHOLD: 2**30, M_TRIM_THRESHOLD: 2**31 - 1, M_TOP_PAD: 2**26}
-
-
-def keep_freed_memory():
-    """Tell glibc's malloc to keep freed memory for reuse (KEEP_FREED) instead of
-    returning it to the system. Process-wide, like numba's thread count; the
-    environment's MALLOC_MMAP_THRESHOLD_ (glibc's own setting) wins where set.
-    Returns whether it took effect (False without glibc, e.g. macOS or musl)."""
-    import ctypes
-    import os
-
-    if "MALLOC_MMAP_THRESHOLD_" in os.environ:
-        return False
-    try:
-        mallopt = ctypes.CDLL(None).mallopt
-    except (OSError, AttributeError):
-        return False
-    mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
-    return all(mallopt(param, value) == 1 for param, value in KEEP_FREED.items())
 
 
 class Stepper:

@@ -3,6 +3,8 @@ import importlib.util
 import shutil
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -14,23 +16,24 @@ def load_solver_benchmark():
 
 
 def test_versions_runs_each_tree_and_compares_their_final_states(tmp_path, capsys):
-    """The second tree is a copy of this one with the pressure solve's tolerance
-    loosened in its source: the table must show it imported from its own folder and
-    a nonzero difference of its final state, and the first tree none from itself."""
+    """This tree twice, then a copy of it with the pressure solve's tolerance loosened
+    in its source: the table must show each run imported from its own folder, no
+    difference between the two runs of this tree (the same code from the same saved
+    state), and a difference for the copy; a folder without sph/ is refused."""
     copy = tmp_path / "copy"
     shutil.copytree(ROOT / "sph", copy / "sph", ignore=shutil.ignore_patterns("__pycache__"))
     pressure = copy / "sph" / "pressure.py"
     text = pressure.read_text()
-    assert "def solve_system(A, b, x0=None, preconditioner=\"ilu\", rtol=1e-10" in text
-    pressure.write_text(text.replace("    t0 = time.perf_counter()\n    norm_b = float(np.linalg.norm(b))",
-                                     "    t0 = time.perf_counter()\n    rtol = 1e-3\n    norm_b = float(np.linalg.norm(b))", 1))
+    anchor = "    t0 = time.perf_counter()\n    norm_b = float(np.linalg.norm(b))"
+    assert text.count(anchor) == 1
+    pressure.write_text(text.replace(anchor, "    t0 = time.perf_counter()\n    rtol = 1e-3\n    norm_b = float(np.linalg.norm(b))"))
     bench = load_solver_benchmark()
     scene = ROOT / "cases" / "martin_moyce_square.toml"
-    bench.versions(scene, ["numerics.dx=0.0057"], [str(ROOT), str(copy)], steps=2, warmup=3, repeats=1)
-    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith(f"| {ROOT}") or
-            line.startswith(f"| {copy}")]
-    assert len(rows) == 2
-    own, other = ([c.strip() for c in row.strip("|").split("|")] for row in rows)
-    assert own[1] == str(ROOT / "sph") and other[1] == str(copy / "sph")
-    assert float(own[4]) == 0.0 and float(own[5]) == 0.0
-    assert float(other[4]) > 0.0  # the loosened solve gives another pressure
+    with pytest.raises(ValueError, match="holds no sph"):
+        bench.versions(scene, [], [str(tmp_path / "nowhere")], steps=1, warmup=1, repeats=1)
+    bench.versions(scene, ["numerics.dx=0.0057"], [str(ROOT), str(ROOT), str(copy)], steps=2, warmup=3, repeats=1)
+    rows = [[c.strip() for c in line.strip("|").split("|")] for line in capsys.readouterr().out.splitlines()
+            if line.startswith(f"| {ROOT} ") or line.startswith(f"| {copy} ")]
+    assert [r[1] for r in rows] == [str(ROOT / "sph"), str(ROOT / "sph"), str(copy / "sph")]
+    assert float(rows[1][4]) == 0.0 and float(rows[1][5]) == 0.0  # the same code repeats itself
+    assert float(rows[2][4]) > 0.0  # the loosened solve gives another pressure

@@ -188,19 +188,41 @@ def test_divergence_breakdown_classes_each_fluid_particle_by_its_neighbours():
     np.testing.assert_allclose(got, [np.mean(classes[k]) for k in ("interior", "wall", "surface", "all")], rtol=1e-12)
 
 
-def test_keep_freed_memory_sets_glibc_malloc_or_says_it_did_not(monkeypatch):
-    """Stepper keeps freed memory in the heap (sph.stepping.keep_freed_memory): where
-    glibc is there mallopt takes every setting; an environment that sets glibc's own
-    MALLOC_MMAP_THRESHOLD_ is left alone."""
+def test_every_stepper_keeps_freed_memory_and_a_freed_large_array_comes_from_the_heap(monkeypatch):
+    """sph.memory.keep_freed_memory: every Stepper calls it; where glibc takes the
+    settings, a 128 MB array (above glibc's largest own mmap threshold, 32 MB) is
+    served from the heap, not by a fresh mapping (mallinfo's hblkhd: bytes mapped);
+    where the environment sets glibc's malloc itself, nothing is changed."""
     import ctypes
-    import os
+    import platform
 
-    from sph.stepping import keep_freed_memory
+    import sph.stepping
+    from sph.memory import keep_freed_memory
 
-    try:
-        has_glibc = hasattr(ctypes.CDLL(None), "mallopt")
-    except OSError:
-        has_glibc = False
-    assert keep_freed_memory() is (has_glibc and "MALLOC_MMAP_THRESHOLD_" not in os.environ)
-    monkeypatch.setenv("MALLOC_MMAP_THRESHOLD_", "131072")
-    assert keep_freed_memory() is False
+    calls = []
+    monkeypatch.setattr(sph.stepping, "keep_freed_memory", lambda: calls.append(1) or {})
+    scene = load_scene(CASES / "hydrostatic_tank.toml", overrides=["numerics.dx=0.05"])
+    Stepper(scene, scene_particles(scene))
+    assert calls == [1]
+
+    done = keep_freed_memory()
+    if platform.system() != "Linux" or platform.libc_ver()[0] != "glibc":
+        assert done == {}
+        return
+    assert done["trim_threshold"] > 0 and done["top_pad"] > 0
+    assert done["mmap_threshold"] >= 2**30  # this machine's glibc takes it (older ones stop at 32 MB)
+
+    libc = ctypes.CDLL(None)
+    kind = ctypes.c_size_t if hasattr(libc, "mallinfo2") else ctypes.c_int
+    fields = ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks", "uordblks", "fordblks",
+              "keepcost")
+    info = getattr(libc, "mallinfo2", None) or libc.mallinfo
+    info.restype = type("MallInfo", (ctypes.Structure,), {"_fields_": [(f, kind) for f in fields]})
+    before = info().hblkhd
+    big = np.ones(2**24)  # 128 MB
+    mapped = info().hblkhd - before
+    del big
+    assert mapped < 2**26, f"a 128 MB array was mapped ({mapped} bytes): freed memory is not kept"
+
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "131072")  # the user's own glibc setting wins
+    assert keep_freed_memory() == {}
