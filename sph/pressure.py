@@ -152,6 +152,74 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
 REBUILD_APPLICATIONS = 40
 
 
+# numerics.correct_changed_rows (opt-in, experimental): a kept preconditioner is
+# corrected, solve by solve, on the rows of the matrix that changed most since it was
+# built: a factor one step old needs 17-20 applications where a fresh one needs 5,
+# and the change is concentrated in a few rows (docs/performance.md, session 6: 5%
+# cheaper explicit runs; one Anderson run with it diverged, not yet judged)
+CHANGED_ROW_TOLERANCE = 0.05  # a row whose 2-norm changed by more than this fraction
+CHANGED_ROWS_MAX = 200  # at most this many rows (the largest changes)
+
+
+@njit(cache=True)
+def _row_changes(indptr0, indices0, data0, indptr, indices, data):
+    """Per row: ||(A - A0)_i||^2 and ||A_i||^2 (CSR arrays, any column order,
+    duplicate entries summed), through one scatter row."""
+    n = indptr.shape[0] - 1
+    work = np.zeros(n)
+    change = np.zeros(n)
+    size = np.zeros(n)
+    for i in range(n):
+        for k in range(indptr[i], indptr[i + 1]):
+            work[indices[k]] += data[k]
+        for k in range(indptr[i], indptr[i + 1]):
+            size[i] += work[indices[k]] ** 2
+            work[indices[k]] = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            work[indices[k]] += data[k]
+        for k in range(indptr0[i], indptr0[i + 1]):
+            work[indices0[k]] -= data0[k]
+        for k in range(indptr[i], indptr[i + 1]):
+            change[i] += work[indices[k]] ** 2
+            work[indices[k]] = 0.0
+        for k in range(indptr0[i], indptr0[i + 1]):
+            change[i] += work[indices0[k]] ** 2
+            work[indices0[k]] = 0.0
+    return change, size
+
+
+def changed_rows(A0, A, tolerance=CHANGED_ROW_TOLERANCE, most=CHANGED_ROWS_MAX):
+    """Indices (sorted) of the rows of A that differ from A0 by more than
+    ``tolerance`` of their norm; the ``most`` largest changes if there are more."""
+    A0, A = A0.tocsr(), A.tocsr()
+    change, size = _row_changes(A0.indptr, A0.indices, A0.data, A.indptr, A.indices, A.data)
+    rel = np.sqrt(change) / np.maximum(np.sqrt(size), np.finfo(float).tiny)
+    rows = np.flatnonzero(rel > tolerance)
+    if rows.size > most:
+        rows = np.sort(np.argsort(-rel, kind="stable")[:most])
+    return rows
+
+
+def corrected(M, A, rows):
+    """M followed by an exact solve on ``rows`` (one multiplicative Schwarz step on
+    them): y = M v, then y_K += A_KK^-1 (v - A y)_K. M itself where there are no rows,
+    no M (Jacobi) or A_KK is singular."""
+    if M is None or rows.size == 0:
+        return M
+    A_K = A.tocsr()[rows]
+    try:
+        lu = spla.splu(A_K[:, rows].tocsc())
+    except RuntimeError:  # exactly singular
+        return M
+
+    def apply(v):
+        y = np.array(M.matvec(v), dtype=np.float64)
+        y[rows] += lu.solve(v[rows] - A_K @ y)
+        return y
+
+    return spla.LinearOperator(A.shape, apply, dtype=np.float64)
+
+
 def _preconditioner(A, kind):
     if kind == "ilu":
         # minimum degree on A^T + A: 2-3 times cheaper to factor than COLAMD here, and
@@ -197,13 +265,17 @@ def _krylov(A, b, x0, M, rtol, maxiter):
     return x, count[0], np.linalg.norm(b - A @ x)
 
 
-def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, reuse=None):
+def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, reuse=None,
+                 correct_changed_rows=False):
     """Solve A x = b with BiCGSTAB (GMRES where it falls short) or a direct solve;
     returns x and SolveInfo (its ``iterations``: preconditioner applications).
 
     reuse: a dict carried between solves of systems of the same size (the passes of
     an implicit step and the steps after it: full systems, see :func:`assemble`):
-    its preconditioner, built for an earlier matrix, is used again. A kept factor
+    its preconditioner, built for an earlier matrix, is used again; with
+    ``correct_changed_rows`` corrected on the rows that changed most since
+    (:func:`changed_rows`, :func:`corrected`: a function of the two matrices, so a
+    resumed run repeats itself). A kept factor
     costs more applications per solve than a fresh one; it is rebuilt before the
     next solve once those extra applications add up to REBUILD_APPLICATIONS (about
     what a rebuild costs: the rent-or-buy rule, never more than twice the best
@@ -229,7 +301,10 @@ def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, r
                 and not reuse.get("stale")):
             t1 = time.perf_counter()
             fresh = reuse["fresh_iterations"]
-            x, iterations, residual = _krylov(A, b, x0, reuse["M"], rtol, fresh + REBUILD_APPLICATIONS)
+            M = reuse["M"]
+            if correct_changed_rows:
+                M = corrected(M, A, changed_rows(reuse["matrix"], A))
+            x, iterations, residual = _krylov(A, b, x0, M, rtol, fresh + REBUILD_APPLICATIONS)
             if not residual <= accept:
                 x = None
             else:
@@ -293,7 +368,7 @@ def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt):
 
 
 def solve_pressure(geom, kind, normals, rhs, known_p=None, x0=None, preconditioner="ilu",
-                   rtol=1e-10, surface_distance=None, reuse=None):
+                   rtol=1e-10, surface_distance=None, reuse=None, correct_changed_rows=False):
     """Pressure at every particle: unknowns from the solve, the rest from ``known_p`` (or 0).
     reuse: see solve_system; with it the system is a full one (:func:`assemble`), so
     one dict serves a whole run."""
@@ -307,7 +382,7 @@ def solve_pressure(geom, kind, normals, rhs, known_p=None, x0=None, precondition
         guess = np.where(unknown >= 0, x0, b)  # known rows: the known value
     else:
         guess = x0[unknown >= 0]
-    x, info = solve_system(A, b, guess, preconditioner, rtol, reuse=reuse)
+    x, info = solve_system(A, b, guess, preconditioner, rtol, reuse=reuse, correct_changed_rows=correct_changed_rows)
     info.seconds_assembly = t1 - t0
     info.unknowns = int((unknown >= 0).sum())
     if full:  # known rows exactly their value (a reused preconditioner couples them)

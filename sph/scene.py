@@ -58,6 +58,9 @@ Scene file layout and defaults (``required`` keys have no default)::
     solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
                                         # (Krylov); 1e-6 is 9-32% faster per step, but the
                                         # Zhou wall pressure after the impact was noisier
+    correct_changed_rows = false        # experimental: a kept ILU corrected on the rows that
+                                        # changed most since its build (sph.pressure.corrected;
+                                        # explicit Zhou 5% faster; not yet judged on ensembles)
                                         # with it in an ensemble (docs/performance.md)
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
                                         # for quadratics: second-order Neumann rows, 2x more accurate
@@ -254,7 +257,7 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
                  "startup_length", "max_dt", "min_dt", "threads", "wall_gradient",
                  "preconditioner", "wall_condition", "disorder", "seed", "acceleration", "projections",
-                 "viscous_step", "neighbour_skin", "solver_tolerance"),
+                 "viscous_step", "neighbour_skin", "solver_tolerance", "correct_changed_rows"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
                 "blending", "shifting_surface", "wall_guard", "artificial_wall",
@@ -340,6 +343,7 @@ class Numerics:
     viscous_step: str = "explicit"
     neighbour_skin: float = 0.5
     solver_tolerance: float = 1.0e-10
+    correct_changed_rows: bool = False
 
     @property
     def h(self) -> float:
@@ -757,6 +761,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
     neighbour_skin = t.number("neighbour_skin", 0.5, lo=0.0, hi=5.0)
     solver_tolerance = t.number("solver_tolerance", 1.0e-10, lo=0.0, hi=1.0e-3, lo_open=True)
+    correct_changed_rows = t.boolean("correct_changed_rows", False)
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
@@ -766,7 +771,8 @@ def _parse_numerics(t: _Table) -> Numerics:
                     wall_condition=wall_condition, disorder=disorder, seed=seed,
                     acceleration=acceleration,
                     projections=projections, viscous_step=viscous_step,
-                    neighbour_skin=neighbour_skin, solver_tolerance=solver_tolerance)
+                    neighbour_skin=neighbour_skin, solver_tolerance=solver_tolerance,
+                    correct_changed_rows=correct_changed_rows)
 
 
 def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:

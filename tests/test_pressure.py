@@ -238,3 +238,50 @@ def test_the_rebuild_count_survives_a_checkpoint():
     assert restore_reuse(state)["excess"] == 17
     old = dict(state, preconditioner_reuse={k: v for k, v in state["preconditioner_reuse"].items() if k != "excess"})
     assert restore_reuse(old)["excess"] == 0
+
+
+def test_a_kept_factor_corrected_on_the_changed_rows_needs_fewer_applications():
+    """The kept preconditioner of solve_system is corrected on the rows that changed
+    since its build (sph.pressure.changed_rows, corrected). A 2-D Poisson matrix
+    whose 30 rows of one 6 x 5 patch changed (a splash: its particles moved) by a
+    factor of 1.3-1.6, or with their couplings redistributed: the changed rows are
+    found exactly, the corrected factor of the old matrix needs fewer applications
+    than the plain one (for the scaled rows within two of a fresh factor's), with
+    the same solution; a matrix that did not change is not corrected."""
+    from sph.pressure import _preconditioner, changed_rows, corrected
+
+    n = 40
+    T = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n, n))
+    A0 = (sp.kron(sp.identity(n), T) + sp.kron(T, sp.identity(n))).tocsr()
+    patch = np.array([r * n + c for r in range(10, 16) for c in range(10, 15)])
+    b = np.sin(np.arange(n * n))
+    assert changed_rows(A0, A0).size == 0 and corrected("M", A0, changed_rows(A0, A0)) == "M"
+    M0 = _preconditioner(A0, "ilu")
+    rng = np.random.default_rng(3)
+    for change in ("scaled", "recoupled"):
+        A = A0.tolil()
+        for i in patch:
+            row = A0[i, :].toarray().ravel()
+            if change == "scaled":
+                A[i, :] = row * rng.uniform(1.3, 1.6)
+            else:  # the same diagonal, the off-diagonal weights redistributed
+                off = np.flatnonzero(row)
+                off = off[off != i]
+                w = rng.uniform(0.2, 1.8, off.size)
+                A[i, off] = row[off] * w * row[off].sum() / (row[off] * w).sum()
+        A = A.tocsr()
+        rows = changed_rows(A0, A)
+        assert set(rows) <= set(patch) and rows.size >= 0.9 * patch.size
+
+        def applications(M):
+            x, count, residual = _krylov(A, b, None, M, 1e-10, 400)
+            assert residual <= 1e-10 * np.linalg.norm(b)
+            return count, x
+
+        plain, x_plain = applications(M0)
+        fixed, x_fixed = applications(corrected(M0, A, rows))
+        fresh, _ = applications(_preconditioner(A, "ilu"))
+        assert fixed < plain, (change, plain, fixed, fresh)
+        if change == "scaled":
+            assert fixed <= fresh + 2, (plain, fixed, fresh)
+        np.testing.assert_allclose(x_fixed, x_plain, rtol=0, atol=1e-7 * np.abs(x_plain).max())

@@ -226,3 +226,26 @@ def test_every_stepper_keeps_freed_memory_and_a_freed_large_array_comes_from_the
 
     monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "131072")  # the user's own glibc setting wins
     assert keep_freed_memory() == {}
+
+
+def test_correct_changed_rows_is_wired_and_stays_within_the_solver_tolerance():
+    """numerics.correct_changed_rows (opt-in): the kept factor corrected on the rows
+    that changed gives another run (so the key reaches the solve), within the
+    solver tolerance of the plain one over 25 steps of the square dam break."""
+    from sph.stepping import State
+
+    states = []
+    for on in ("false", "true"):
+        scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[
+            f"numerics.dx={A / 10}", f"numerics.correct_changed_rows={on}"])
+        ps = scene_particles(scene)
+        st = Stepper(scene, ps)
+        s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
+        for _ in range(25):
+            dt = st.time_step(s)
+            s, rep = st.step(s, dt)
+            s = st.shift(s, rep.geometry, dt)
+        states.append(s)
+    dp = np.max(np.abs(states[1].pressure - states[0].pressure)) / scene.pressure_scale
+    dr = np.max(np.abs(states[1].positions - states[0].positions)) / scene.numerics.dx
+    assert 0.0 < dp < 1e-6 and dr < 1e-6, (dp, dr)
