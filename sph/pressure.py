@@ -156,7 +156,7 @@ REBUILD_APPLICATIONS = 40
 # corrected, solve by solve, on the rows of the matrix that changed most since it was
 # built: a factor one step old needs 17-20 applications where a fresh one needs 5,
 # and the change is concentrated in a few rows (docs/performance.md, session 6: 5%
-# cheaper explicit runs; one Anderson run with it diverged, not yet judged)
+# cheaper explicit runs, but 2 of 6 Zhou ensemble runs failed with it, none without)
 CHANGED_ROW_TOLERANCE = 0.05  # a row whose 2-norm changed by more than this fraction
 CHANGED_ROWS_MAX = 200  # at most this many rows (the largest changes)
 

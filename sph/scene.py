@@ -60,7 +60,8 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # Zhou wall pressure after the impact was noisier
     correct_changed_rows = false        # experimental: a kept ILU corrected on the rows that
                                         # changed most since its build (sph.pressure.corrected;
-                                        # explicit Zhou 5% faster; not yet judged on ensembles)
+                                        # explicit Zhou 5% faster, but 2 of 6 Zhou ensemble
+                                        # runs failed with it: docs/performance.md)
                                         # with it in an ensemble (docs/performance.md)
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
                                         # for quadratics: second-order Neumann rows, 2x more accurate
