@@ -111,11 +111,15 @@ def phase_timers():
 
 
 def advance(st, s, steps):
+    """``steps`` steps as `sph run` takes them: shifted after the step, or the step's
+    geometry carried into the next one where that does not move the particles."""
     its, sim = 0, 0.0
+    geom = None
     for _ in range(steps):
         dt = st.time_step(s)
-        s, rep = st.step(s, dt)
+        s, rep = st.step(s, dt, geom)
         s = st.shift(s, rep.geometry, dt)
+        geom = None if getattr(st, "shifts_after_step", getattr(st, "shifts", True)) else rep.geometry  # (older trees)
         its += rep.iterations
         sim += dt
     return s, its, sim

@@ -254,7 +254,7 @@ def run_to_steady_state(scene, monitor=None, average=None):
         if average is not None:
             if sample_every is None:
                 sample_every = max(1, int(average.block * average.BLOCKS / dt / 100))
-            if s.step % sample_every == 0:  # before the shift: the geometry is at these positions
+            if s.step % sample_every == 0:  # before Stepper.shift: rep.geometry is at these positions
                 average.add(s.time, s.positions, s.pressure, s.velocity, rep.geometry, fluid)
         s = st.shift(s, rep.geometry, dt)
         u2 = np.sum(s.velocity[fluid] ** 2, axis=1)

@@ -130,7 +130,10 @@ def _write_pair(k, j, dx, dy, d2, indices, r, e):
 
 
 @njit(cache=True, parallel=True)
-def _fill_pairs(pos, h, cell, start, order, nx, ny, offsets, indices, r, e):
+def _fill_indices(pos, h, cell, start, order, nx, ny, offsets, indices):
+    """The j of the pairs _count_pairs counts, each row sorted by increasing j (an
+    insertion as it fills: rows are short), so that the order of the sums over a row
+    is independent of how it was searched."""
     n = pos.shape[0]
     h2 = h * h
     for i in prange(n):
@@ -138,7 +141,7 @@ def _fill_pairs(pos, h, cell, start, order, nx, ny, offsets, indices, r, e):
         if c < 0:
             continue
         cx, cy = c % nx, c // nx
-        k = offsets[i]
+        lo = k = offsets[i]
         for yy in range(max(cy - 1, 0), min(cy + 2, ny)):
             for xx in range(max(cx - 1, 0), min(cx + 2, nx)):
                 cc = xx + nx * yy
@@ -146,18 +149,16 @@ def _fill_pairs(pos, h, cell, start, order, nx, ny, offsets, indices, r, e):
                     j = order[s]
                     dx = pos[i, 0] - pos[j, 0]
                     dy = pos[i, 1] - pos[j, 1]
-                    d2 = dx * dx + dy * dy
-                    if j != i and d2 < h2:
-                        _write_pair(k, j, dx, dy, d2, indices, r, e)
+                    if j != i and dx * dx + dy * dy < h2:
+                        m = k  # insertion into the sorted row
+                        while m > lo and indices[m - 1] > j:
+                            indices[m] = indices[m - 1]
+                            m -= 1
+                        indices[m] = j
                         k += 1
 
 
-def find_neighbours(positions, h, active=None):
-    """All pairs (i, j), j != i, with r_ij < h, as :class:`Neighbours`.
-
-    positions: (N, 2) float64; h > 0; active: optional (N,) bool mask, inactive
-    particles neither have nor are neighbours.
-    """
+def _checked(positions, h, active):
     pos = np.ascontiguousarray(positions, dtype=np.float64)
     if pos.ndim != 2 or pos.shape[1] != 2:
         raise ValueError(f"positions: expected shape (N, 2), got {pos.shape}")
@@ -172,33 +173,46 @@ def find_neighbours(positions, h, active=None):
         active = np.ascontiguousarray(active, dtype=np.bool_)
         if active.shape != (n,):
             raise ValueError(f"active: expected shape ({n},), got {active.shape}")
-    h = float(h)
+    return pos, float(h), active
+
+
+def find_pairs(positions, h, active=None):
+    """(offsets, indices) of the pairs find_neighbours finds, without r_ij and e_ij
+    (the candidates of a VerletList)."""
+    pos, h, active = _checked(positions, h, active)
     cell, start, order, nx, ny = _sort_into_cells(pos, active, h)
     counts = _count_pairs(pos, h, cell, start, order, nx, ny)
-    offsets = np.zeros(n + 1, dtype=np.int64)
+    offsets = np.zeros(pos.shape[0] + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])
-    m = int(offsets[-1])
-    indices = np.empty(m, dtype=np.int64)
+    indices = np.empty(int(offsets[-1]), dtype=np.int64)
+    _fill_indices(pos, h, cell, start, order, nx, ny, offsets, indices)
+    return offsets, indices
+
+
+def find_neighbours(positions, h, active=None):
+    """All pairs (i, j), j != i, with r_ij < h, as :class:`Neighbours`.
+
+    positions: (N, 2) float64; h > 0; active: optional (N,) bool mask, inactive
+    particles neither have nor are neighbours.
+    """
+    offsets, indices = find_pairs(positions, h, active)
+    m = indices.shape[0]
     r = np.empty(m, dtype=np.float64)
     e = np.empty((m, 2), dtype=np.float64)
-    _fill_pairs(pos, h, cell, start, order, nx, ny, offsets, indices, r, e)
-    _sort_rows(offsets, indices, r, e)
-    return Neighbours(offsets, indices, r, e, h)
+    _pair_geometry(offsets, indices, np.ascontiguousarray(positions, dtype=np.float64), r, e)
+    return Neighbours(offsets, indices, r, e, float(h))
 
 
 @njit(cache=True, parallel=True)
-def _sort_rows(offsets, indices, r, e):
-    """Each row by increasing j (insertion sort: rows are short), r and e alongside:
-    the order of the sums over a row is then independent of how it was searched."""
+def _pair_geometry(offsets, indices, pos, r, e):
+    """r_ij and e_ij of every pair (_write_pair)."""
     n = offsets.shape[0] - 1
     for i in prange(n):
-        for k in range(offsets[i] + 1, offsets[i + 1]):
-            j, rk, e0, e1 = indices[k], r[k], e[k, 0], e[k, 1]
-            m = k - 1
-            while m >= offsets[i] and indices[m] > j:
-                indices[m + 1], r[m + 1], e[m + 1, 0], e[m + 1, 1] = indices[m], r[m], e[m, 0], e[m, 1]
-                m -= 1
-            indices[m + 1], r[m + 1], e[m + 1, 0], e[m + 1, 1] = j, rk, e0, e1
+        for k in range(offsets[i], offsets[i + 1]):
+            j = indices[k]
+            dx = pos[i, 0] - pos[j, 0]
+            dy = pos[i, 1] - pos[j, 1]
+            _write_pair(k, j, dx, dy, dx * dx + dy * dy, indices, r, e)
 
 
 @njit(cache=True, parallel=True)
@@ -276,8 +290,8 @@ class VerletList:
         if not (np.isfinite(h) and h > 0):
             raise ValueError(f"h: must be a positive number, got {h!r}")
         pos = np.ascontiguousarray(positions, dtype=np.float64)
-        if not self._valid(pos, float(h)):  # (find_neighbours checks the arguments)
-            self.candidates = find_neighbours(pos, float(h) + self.skin)
+        if not self._valid(pos, float(h)):  # (find_pairs checks the arguments)
+            self.candidates = find_pairs(pos, float(h) + self.skin)
             self.reference = pos.copy()
             self.h = float(h)
             self.searches += 1
@@ -287,15 +301,15 @@ class VerletList:
         active = np.ones(n, dtype=np.bool_) if active is None else np.ascontiguousarray(active, dtype=np.bool_)
         if active.shape != (n,):
             raise ValueError(f"active: expected shape ({n},), got {active.shape}")
-        c = self.candidates
-        counts = _count_within(c.offsets, c.indices, pos, float(h), active)
+        c_offsets, c_indices = self.candidates
+        counts = _count_within(c_offsets, c_indices, pos, float(h), active)
         offsets = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(counts, out=offsets[1:])
         m = int(offsets[-1])
         indices = np.empty(m, dtype=np.int64)
         r = np.empty(m)
         e = np.empty((m, 2))
-        _fill_within(c.offsets, c.indices, pos, float(h), active, offsets, indices, r, e)
+        _fill_within(c_offsets, c_indices, pos, float(h), active, offsets, indices, r, e)
         return Neighbours(offsets, indices, r, e, float(h))
 
 
@@ -354,3 +368,4 @@ def restrict(nb, active):
     e = np.empty((m, 2))
     _copy_kept(nb.offsets, nb.indices, nb.r, nb.e, active, offsets, indices, r, e)
     return Neighbours(offsets, indices, r, e, nb.h)
+

@@ -49,6 +49,12 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # "anderson" (Anderson mixing of r and u, depth 3,
                                         # damping relaxation.position; docs/performance.md)
     startup_length = <absent>           # > 0; absent: Scene.water_height
+    startup_time = <absent>             # > 0: the start-up speed sqrt(2 g L) bounds dt until this
+                                        # time only, then dt = C dx / U_max (the paper's eqs.
+                                        # 40-41: while the flow is at rest; fluid at rest is then
+                                        # bounded by max_dt and the output times alone); absent:
+                                        # at every step (5 of 6 Zhou runs diverged with 0.35 s:
+                                        # docs/performance.md, session 7)
     max_dt = <absent>                   # > 0; absent: no cap
     min_dt = 1.0e-8                     # > 0, <= max_dt
     threads = 0                         # integer >= 0; 0 = numba default
@@ -62,7 +68,11 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # changed most since its build (sph.pressure.corrected;
                                         # explicit Zhou 5% faster, but 2 of 6 Zhou ensemble
                                         # runs failed with it: docs/performance.md)
-                                        # with it in an ensemble (docs/performance.md)
+    shift_geometry = "new"              # the geometry the particle shift uses: "new" (at the
+                                        # step's new positions: one more geometry per step) |
+                                        # "pass" (the step's first pass's, one step old: the
+                                        # geometry at the shifted positions then serves the next
+                                        # step; docs/performance.md)
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
                                         # for quadratics: second-order Neumann rows, 2x more accurate
                                         # first solve, but the Zhou impact diverges with it)
@@ -141,7 +151,7 @@ Scene file layout and defaults (``required`` keys have no default)::
 Numbers: an integer is accepted where a float is expected; booleans and strings
 never are; NaN and infinities are rejected.  Integers must be integers.  A key whose
 value is ``None`` (JSON null) counts as absent only for the optional keys without a
-default (``numerics.startup_length``, ``numerics.max_dt``, the probe keys and
+default (``numerics.startup_length``, ``numerics.startup_time``, ``numerics.max_dt``, the probe keys and
 ``validation``).
 """
 
@@ -225,6 +235,7 @@ SHIFTING_SURFACE_MODES = ("tangential", "full", "off")
 ARTIFICIAL_WALL_MODES = ("slip", "no-slip")
 ACCELERATIONS = ("none", "anderson")
 VISCOUS_STEPS = ("explicit", "implicit", "implicit-pressure")
+SHIFT_GEOMETRIES = ("new", "pass")
 PROBE_TYPES = ("front", "height", "pressure", "wall_pressure", "divergence")
 WALLS = ("left", "right", "bottom")
 
@@ -256,9 +267,10 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
     "water[]": ("x", "y"),
     "numerics": ("dx", "h_over_dx", "scheme", "operators", "weight", "kernel",
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
-                 "startup_length", "max_dt", "min_dt", "threads", "wall_gradient",
+                 "startup_length", "startup_time", "max_dt", "min_dt", "threads", "wall_gradient",
                  "preconditioner", "wall_condition", "disorder", "seed", "acceleration", "projections",
-                 "viscous_step", "neighbour_skin", "solver_tolerance", "correct_changed_rows"),
+                 "viscous_step", "neighbour_skin", "solver_tolerance", "correct_changed_rows",
+                 "shift_geometry"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
                 "blending", "shifting_surface", "wall_guard", "artificial_wall",
@@ -331,6 +343,7 @@ class Numerics:
     max_iterations: int = 50
     relaxation: Relaxation = field(default_factory=Relaxation)
     startup_length: float | None = None
+    startup_time: float | None = None
     max_dt: float | None = None
     min_dt: float = 1.0e-8
     threads: int = 0
@@ -345,6 +358,7 @@ class Numerics:
     neighbour_skin: float = 0.5
     solver_tolerance: float = 1.0e-10
     correct_changed_rows: bool = False
+    shift_geometry: str = "new"
 
     @property
     def h(self) -> float:
@@ -746,6 +760,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     )
 
     startup_length = t.number("startup_length", None, nullable=True, lo=0.0, lo_open=True)
+    startup_time = t.number("startup_time", None, nullable=True, lo=0.0, lo_open=True)
     max_dt = t.number("max_dt", None, nullable=True, lo=0.0, lo_open=True)
     min_dt = t.number("min_dt", 1.0e-8, lo=0.0, lo_open=True)
     if max_dt is not None and min_dt > max_dt:
@@ -763,17 +778,18 @@ def _parse_numerics(t: _Table) -> Numerics:
     neighbour_skin = t.number("neighbour_skin", 0.5, lo=0.0, hi=5.0)
     solver_tolerance = t.number("solver_tolerance", 1.0e-10, lo=0.0, hi=1.0e-3, lo_open=True)
     correct_changed_rows = t.boolean("correct_changed_rows", False)
+    shift_geometry = t.choice("shift_geometry", SHIFT_GEOMETRIES, "new")
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
-                    relaxation=relaxation, startup_length=startup_length,
+                    relaxation=relaxation, startup_length=startup_length, startup_time=startup_time,
                     max_dt=max_dt, min_dt=min_dt, threads=threads,
                     wall_gradient=wall_gradient, preconditioner=preconditioner,
                     wall_condition=wall_condition, disorder=disorder, seed=seed,
                     acceleration=acceleration,
                     projections=projections, viscous_step=viscous_step,
                     neighbour_skin=neighbour_skin, solver_tolerance=solver_tolerance,
-                    correct_changed_rows=correct_changed_rows)
+                    correct_changed_rows=correct_changed_rows, shift_geometry=shift_geometry)
 
 
 def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:

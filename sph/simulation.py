@@ -240,7 +240,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                     stats.retries += 1
             check_state(stepper, new, speed_limit)
             breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
-            if stepper.shifts:
+            if stepper.shifts_after_step:
                 new = stepper.shift(new, rep.geometry, dt)
                 geom = None
             else:

@@ -68,8 +68,8 @@ class StepReport:
     iterations: int
     pressure_change: float  # last max|p^{k+1} - p^k| / (rho g H)
     gmres_iterations: int  # summed over the passes
-    divergence: np.ndarray  # D(u^{n+1}) at r^{n+1}, before shifting
-    geometry: object  # at r^{n+1}, before shifting
+    divergence: np.ndarray  # D(u^{n+1}) at r^{n+1}: before shifting, or after it (shift_geometry "pass")
+    geometry: object  # at r^{n+1}, the same
     seconds: dict
 
 
@@ -170,20 +170,25 @@ class Stepper:
         # physics.compression_shift: the fluid kernel sum inside the still lattice (its k0)
         self.fluid_volumes = self.volumes * self.fluid
         self.still_kernel_sum = None
-        # particles are shifted after a step (the paper's shifting, the compression shift)
+        # particles are shifted after a step (the paper's shifting, the compression shift):
+        # with the geometry at the new positions (numerics.shift_geometry = "new", by
+        # Stepper.shift) or, inside Stepper.step, with the step's first pass's ("pass")
         self.shifts = ph.shifting > 0.0 or ph.compression_shift > 0.0
+        self.shift_in_step = self.shifts and n.shift_geometry == "pass"
         if ph.compression_shift > 0.0:
             self.still_kernel_sum = lattice_kernel_sum(n.dx, n.h, n.kernel, float(np.median(self.volumes[self.fluid])))
 
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
         """dt = C dx / max(U_max, sqrt(2 g L)) (eqs. 40-41: the start-up speed while
-        the flow is at rest), within the viscous limit dt <= dx^2 / (8 nu_eff) unless
+        the flow is at rest; with numerics.startup_time only before that time, then
+        C dx / U_max), within the viscous limit dt <= dx^2 / (8 nu_eff) unless
         numerics.viscous_step = "implicit", and within the scene's bounds."""
         n = self.scene.numerics
         u_max = float(np.max(np.linalg.norm(state.velocity[self.fluid], axis=1), initial=0.0))
         u_lid = abs(self.scene.tank.lid_velocity)
-        speed = max(u_max, self.startup_speed, u_lid)
+        startup = self.startup_speed if n.startup_time is None or state.time < n.startup_time else 0.0
+        speed = max(u_max, startup, u_lid)
         dt = n.courant * self.dx / speed if speed > 0 else np.inf
         if self.viscous and not self.implicit_viscous:  # the implicit viscous step has no limit
             nu = effective_viscosity(state.velocity[self.fluid], self.scene.fluid.viscosity,
@@ -373,8 +378,8 @@ class Stepper:
     def step(self, state, dt, geom=None):
         """Advance ``state`` by dt; ``geom`` is the geometry at state.positions if known.
 
-        Returns the new state and a StepReport. Raises IterationError when the
-        implicit loop does not converge.
+        Returns the new state (shifted, with numerics.shift_geometry = "pass") and a
+        StepReport. Raises IterationError when the implicit loop does not converge.
         """
         n = self.scene.numerics
         relax = n.relaxation
@@ -422,20 +427,38 @@ class Stepper:
             raise IterationError(
                 f"implicit loop did not converge in {n.max_iterations} iterations "
                 f"(max|p(k+1) - p(k)| = {change:.3e} rho g H > tolerance {n.tolerance:g})")
-        t0 = time.perf_counter()
-        geom_new = self.geometry(r_k)
-        div = geom_new.ops.divergence(u_k)
         new = State(r_k, u_k, p_k, state.time + dt, state.step + 1)
+        t0 = time.perf_counter()
+        if self.shift_in_step:  # numerics.shift_geometry = "pass": shifted with r^n's geometry
+            new = self._shifted(new, first, dt)
+        geom_new = self.geometry(new.positions)
+        div = geom_new.ops.divergence(new.velocity)
         t_geom += time.perf_counter() - t0
         report = StepReport(dt, k, change, gmres, div, geom_new,
                             {"geometry": t_geom, "pass": t_solve})
         return new, report
 
+    @property
+    def shifts_after_step(self):
+        """True when :meth:`shift` moves the particles (then the step's geometry does
+        not serve the next step); with numerics.shift_geometry = "pass" the step has
+        shifted them already."""
+        return self.shifts and not self.shift_in_step
+
     def shift(self, state, geom, dt):
-        """Particle shifting after the step; returns the shifted state (a copy)."""
-        ph = self.scene.physics
-        if not self.shifts:
+        """Particle shifting after the step, with ``geom`` at state.positions; returns
+        the shifted state (a copy). The state itself where there is no shifting or
+        Stepper.step has shifted it (numerics.shift_geometry = "pass")."""
+        if not self.shifts_after_step:
             return state
+        return self._shifted(state, geom, dt)
+
+    def _shifted(self, state, geom, dt):
+        """The shift dr_i (sph.shifting), its Taylor corrections of u and p and the
+        wall margins, from ``geom``: the geometry at state.positions ("new") or at the
+        step's start ("pass": the directions, the free surface and the gradients one
+        step old, the O(dt) lag of an O(dt) correction)."""
+        ph = self.scene.physics
         dr = np.zeros_like(state.positions)
         if ph.shifting > 0.0:
             dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx, ph.shifting_surface)

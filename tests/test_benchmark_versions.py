@@ -1,18 +1,13 @@
 """benchmarks/solver.py --versions: two source trees timed on one saved state."""
-import importlib.util
 import shutil
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from benchmark_modules import ROOT, load
 
 
 def load_solver_benchmark():
-    spec = importlib.util.spec_from_file_location("solver_benchmark", ROOT / "benchmarks" / "solver.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load("solver.py", "solver_benchmark")
 
 
 def test_versions_runs_each_tree_and_compares_their_final_states(tmp_path, capsys):

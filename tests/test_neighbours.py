@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from sph.neighbours import VerletList, find_neighbours
+from sph.neighbours import VerletList, find_neighbours, find_pairs
 
 
 def brute_force(pos, h, active=None):
@@ -105,6 +105,16 @@ def test_rows_are_sorted_by_neighbour_index():
         assert np.all(np.diff(row) > 0)
 
 
+def test_find_pairs_gives_the_search_s_pairs_without_their_geometry():
+    rng = np.random.default_rng(4)
+    pos = rng.uniform(0, 1, (1500, 2))
+    active = rng.uniform(size=1500) > 0.2
+    for act in (None, active):
+        offsets, indices = find_pairs(pos, 0.06, act)
+        nb = find_neighbours(pos, 0.06, act)
+        assert np.array_equal(offsets, nb.offsets) and np.array_equal(indices, nb.indices)
+
+
 def assert_same_lists(a, b):
     for name in ("offsets", "indices", "r", "e"):
         assert np.array_equal(getattr(a, name), getattr(b, name)), name
@@ -141,7 +151,7 @@ def test_a_verlet_list_searches_again_before_a_pair_can_be_missed():
     # than skin/2 towards each other (a test against skin instead of skin/2 misses it)
     vl = VerletList(0.2)
     pos = np.array([[0.0, 0.0], [1.2001, 0.0]])
-    assert vl.search(pos, 1.0).n_pairs == 0 and vl.candidates.n_pairs == 0
+    assert vl.search(pos, 1.0).n_pairs == 0 and vl.candidates[1].size == 0
     closer = pos + np.array([[0.12, 0.0], [-0.12, 0.0]])  # 0.9601 apart
     assert vl.search(closer, 1.0).n_pairs == 2 and vl.searches == 2
 

@@ -249,3 +249,24 @@ def test_correct_changed_rows_is_wired_and_stays_within_the_solver_tolerance():
     dp = np.max(np.abs(states[1].pressure - states[0].pressure)) / scene.pressure_scale
     dr = np.max(np.abs(states[1].positions - states[0].positions)) / scene.numerics.dx
     assert 0.0 < dp < 1e-6 and dr < 1e-6, (dp, dr)
+
+
+def test_the_start_up_speed_bounds_the_time_step_until_startup_time_only():
+    """dt = C dx / max(U_max, sqrt(2 g L)) at every step by default; with
+    numerics.startup_time the start-up speed only before that time (the paper's
+    eqs. 40-41), then C dx / U_max."""
+    from sph.stepping import State
+
+    def dt_at(time, extra=()):
+        scene = load_scene(CASES / "zhou_1999.toml", overrides=["numerics.dx=0.05", "numerics.courant=0.2", *extra])
+        ps = scene_particles(scene)
+        st = Stepper(scene, ps)
+        u = np.where(st.fluid[:, None], [1.0, 0.0], 0.0)  # 1 m/s, below sqrt(2 g 0.6) = 3.43 m/s
+        return st.time_step(State(ps.positions, u, np.zeros(ps.n), time=time)), st.startup_speed
+
+    startup = dt_at(0.0)[1]
+    assert startup == pytest.approx(np.sqrt(2 * 9.81 * 0.6))
+    for time in (0.0, 5.0):
+        assert dt_at(time)[0] == pytest.approx(0.2 * 0.05 / startup)
+    assert dt_at(0.49, ["numerics.startup_time=0.5"])[0] == pytest.approx(0.2 * 0.05 / startup)
+    assert dt_at(0.5, ["numerics.startup_time=0.5"])[0] == pytest.approx(0.2 * 0.05 / 1.0)

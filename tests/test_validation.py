@@ -31,10 +31,12 @@ def test_compare_and_peak_measures_on_known_series():
     assert V.high_pass_rms(t, np.sin(t)) < 3e-3 < 0.03 < V.high_pass_rms(t, np.sin(t) + 0.1 * np.sin(200 * t))
 
 
-def test_coarse_square_dam_break_front_follows_martin_and_moyce(tmp_path):
+@pytest.mark.parametrize("shift_geometry", ["new", "pass"])
+def test_coarse_square_dam_break_front_follows_martin_and_moyce(tmp_path, shift_geometry):
     a, dx = 0.057, 0.057 / 10
     scene = load_scene(CASES / "martin_moyce_square.toml",
-                       overrides=[f"numerics.dx={dx}", "numerics.end_time=0.115"])  # T = 1.5
+                       overrides=[f"numerics.dx={dx}", "numerics.end_time=0.115",  # T = 1.5
+                                  f"numerics.shift_geometry={shift_geometry}"])
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed"
     p = np.genfromtxt(tmp_path / "probes.csv", delimiter=",", names=True)
