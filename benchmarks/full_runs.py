@@ -9,12 +9,16 @@ Each configuration is one `sph run` in its own process (numba threads as the sol
 chooses them: one below 20,000 particles unless numerics.threads says otherwise),
 timed from outside: wall-clock, and the CPU
 time of that process alone (os.wait4), which a shared machine inflates far less.
+The runs of a batch start at different times, each importing sph afresh: a run does
+not start if the sources under sph/ changed since the batch started, and is marked
+if they changed while it ran.
 The errors are sph.validation.scene_errors of its probes. Without --config the
 table is the default set below: the Zhou dam break at the source paper's 5,200 fluid
 particles (dx = 0.0118 m) to t = 2 s with the paper's loop, Anderson mixing and
 the explicit projection.
 """
 import argparse
+import hashlib
 import json
 import os
 import shutil
@@ -39,8 +43,24 @@ def parse_config(text):
     return label.strip(), sets.split()
 
 
-def run_one(scene, out, sets):
-    """One `sph run`; returns (wall seconds, CPU seconds, summary dict)."""
+def source_hash(root=ROOT):
+    """SHA-256 of the solver's sources (sph/**/*.py, paths and contents): the runs of a
+    batch start at different times, and each imports sph afresh."""
+    digest = hashlib.sha256()
+    for path in sorted((Path(root) / "sph").rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+SOURCE_CHANGED = "not run: sph/ changed since the batch started"
+
+
+def run_one(scene, out, sets, expected_source=None):
+    """One `sph run`; returns (wall seconds, CPU seconds, summary dict). With
+    ``expected_source`` (a :func:`source_hash`) a run whose sources changed since is
+    not started, and one whose sources changed while it ran is marked."""
+    if expected_source is not None and source_hash() != expected_source:
+        return float("nan"), float("nan"), {"status": SOURCE_CHANGED}
     env = dict(os.environ)
     cmd = [sys.executable, "-m", "sph.cli", "run", str(scene), "--out", str(out), "--quiet"]
     for s in sets:
@@ -61,6 +81,8 @@ def run_one(scene, out, sets):
         summary = json.loads(summary_path.read_text())
     else:
         summary = {"status": f"exit {proc.returncode}, no summary: {err.splitlines()[-1] if err else ''}"}
+    if expected_source is not None and source_hash() != expected_source:
+        summary["status"] = f"{summary.get('status', '?')} (sph/ changed while it ran: not this batch's code)"
     return wall, usage.ru_utime + usage.ru_stime, summary
 
 
@@ -89,8 +111,9 @@ def main():
     for i, (label, sets) in enumerate(configs):
         out = Path(args.out) / f"{i:02d}"
         jobs.append((label, [*common, *sets], out))
+    source = source_hash()  # every run checks that it runs this code (edits during a batch)
     with ThreadPoolExecutor(args.workers) as pool:
-        results = list(pool.map(lambda j: run_one(args.scene, j[2], j[1]), jobs))
+        results = list(pool.map(lambda j: run_one(args.scene, j[2], j[1], source), jobs))
     rows = []
     for (label, sets, out), (wall, cpu, summary) in zip(jobs, results):
         rows.append((label, wall, cpu, summary, errors(args.scene, sets, out)))
@@ -102,8 +125,8 @@ def main():
     print("|" + "---|" * len(head))
     for label, wall, cpu, s, e in rows:
         status = s.get("status", "?")
-        if status != "completed":
-            status += f" at t = {s.get('final_time', float('nan')):.3f} s"
+        if status != "completed" and "final_time" in s:
+            status += f" at t = {s['final_time']:.3f} s"
         cells = [label, status, str(s.get("steps", "")), f"{s.get('iterations_mean', float('nan')):.2f}",
                  f"{wall:.0f}", f"{cpu:.0f}", *(f"{e[k]:.3f}" if k in e else "" for k in measures)]
         print("| " + " | ".join(cells) + " |", flush=True)
