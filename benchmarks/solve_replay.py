@@ -31,10 +31,12 @@ Policy keys (unset keys keep the solver's defaults):
     rtol=X             the relative tolerance instead of the captured one
 """
 import argparse
+import importlib.util
 import os
 import sys
 import time
 from contextlib import contextmanager
+from pathlib import Path
 
 for _name in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_name, "1")
@@ -70,6 +72,14 @@ def parse_policy(text):
     return label.strip(), settings
 
 
+def _solver_benchmark():
+    """benchmarks/solver.py (beside this script) as a module."""
+    spec = importlib.util.spec_from_file_location("solver_benchmark", Path(__file__).with_name("solver.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def capture(args):
     from sph.particles import scene_particles
     from sph.scene import load_scene
@@ -80,17 +90,9 @@ def capture(args):
     st = Stepper(scene, ps)
     s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
 
-    geom = [None]
+    advance = _solver_benchmark().advance  # steps as `sph run` takes them
 
-    def advance(s, steps):  # as `sph run` steps: the step's geometry carried where it stays valid
-        for _ in range(steps):
-            dt = st.time_step(s)
-            s, rep = st.step(s, dt, geom[0])
-            s = st.shift(s, rep.geometry, dt)
-            geom[0] = None if st.shifts_after_step else rep.geometry
-        return s
-
-    s = advance(s, args.warmup)
+    s = advance(st, s, args.warmup)[0]
     t0 = s.time
     systems = []
     original = pressure.solve_system
@@ -104,7 +106,7 @@ def capture(args):
 
     pressure.solve_system = recording
     try:
-        s = advance(s, args.steps)
+        s = advance(st, s, args.steps)[0]
     finally:
         pressure.solve_system = original
     n = len(systems)

@@ -368,4 +368,3 @@ def restrict(nb, active):
     e = np.empty((m, 2))
     _copy_kept(nb.offsets, nb.indices, nb.r, nb.e, active, offsets, indices, r, e)
     return Neighbours(offsets, indices, r, e, nb.h)
-

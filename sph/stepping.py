@@ -428,9 +428,9 @@ class Stepper:
                 f"implicit loop did not converge in {n.max_iterations} iterations "
                 f"(max|p(k+1) - p(k)| = {change:.3e} rho g H > tolerance {n.tolerance:g})")
         new = State(r_k, u_k, p_k, state.time + dt, state.step + 1)
-        t0 = time.perf_counter()
         if self.shift_in_step:  # numerics.shift_geometry = "pass": shifted with r^n's geometry
             new = self._shifted(new, first, dt)
+        t0 = time.perf_counter()
         geom_new = self.geometry(new.positions)
         div = geom_new.ops.divergence(new.velocity)
         t_geom += time.perf_counter() - t0
