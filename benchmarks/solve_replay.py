@@ -21,8 +21,9 @@ captured sequence is fixed: a policy's solutions are not fed back into the flow,
 so this measures the solve alone, on the systems one run met.
 
 Policy keys (unset keys keep the solver's defaults):
+    preconditioner=K   the kind instead of the captured one (sph.pressure.PRECONDITIONERS)
     rebuild=N          sph.pressure.REBUILD_APPLICATIONS
-    drop_tol=X         spilu drop tolerance (default 1e-4)
+    drop_tol=X         spilu drop tolerance (default 1e-4; these three for "ilu" only)
     fill_factor=X      spilu fill factor (default 10)
     permc=NAME         spilu column ordering (default MMD_AT_PLUS_A)
     correct=0|1        numerics.correct_changed_rows
@@ -48,7 +49,7 @@ import scipy.sparse.linalg as spla
 import sph.pressure as pressure
 
 ILU_DEFAULTS = {"drop_tol": 1e-4, "fill_factor": 10.0, "permc": "MMD_AT_PLUS_A"}
-KEYS = {"rebuild": int, "drop_tol": float, "fill_factor": float, "permc": str, "correct": int,
+KEYS = {"preconditioner": str, "rebuild": int, "drop_tol": float, "fill_factor": float, "permc": str, "correct": int,
         "changed_max": int, "changed_tol": float, "rtol": float}
 
 
@@ -69,6 +70,9 @@ def parse_policy(text):
                              f"{KEYS[key].__name__}, got {value!r}") from None
         if key == "permc" and value not in ORDERINGS:
             raise SystemExit(f"--policy {text!r}: permc must be one of {', '.join(ORDERINGS)}, got {value!r}")
+        if key == "preconditioner" and value not in pressure.PRECONDITIONERS:
+            raise SystemExit(f"--policy {text!r}: preconditioner must be one of "
+                             f"{', '.join(pressure.PRECONDITIONERS)}, got {value!r}")
     return label.strip(), settings
 
 
@@ -97,7 +101,7 @@ def capture(args):
     systems = []
     original = pressure.solve_system
 
-    def recording(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, reuse=None,
+    def recording(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, reuse=None,
                   correct_changed_rows=False):
         A = A.tocsr()
         systems.append((A.indptr.copy(), A.indices.copy(), A.data.copy(), np.array(b),
@@ -168,6 +172,7 @@ def replay_once(systems, settings):
         t0 = time.perf_counter()
         for A, b, x0, rtol, kind in systems:
             rtol = settings.get("rtol", rtol)
+            kind = settings.get("preconditioner", kind)
             before = reuse.get("builds", 0)
             try:
                 x, info = pressure.solve_system(A, b, x0, kind, rtol, reuse=reuse,

@@ -118,8 +118,11 @@ def advance(st, s, steps):
     for _ in range(steps):
         dt = st.time_step(s)
         s, rep = st.step(s, dt, geom)
-        s = st.shift(s, rep.geometry, dt)
-        geom = None if getattr(st, "shifts_after_step", getattr(st, "shifts", True)) else rep.geometry  # (older trees)
+        if hasattr(st, "after_step"):
+            s, geom = st.after_step(s, rep, dt)
+        else:  # trees before session 8 (--versions)
+            s = st.shift(s, rep.geometry, dt)
+            geom = None if getattr(st, "shifts_after_step", getattr(st, "shifts", True)) else rep.geometry
         its += rep.iterations
         sim += dt
     return s, its, sim
@@ -156,7 +159,7 @@ SCHEMES = (  # Table 1's rows: (label, overrides on the scene's own settings)
 
 def table(rows):
     head = ("| scheme | fluid N | from t [s] | steps | iterations/step | " + " | ".join(f"{k} [ms/it]" for k in
-            (*PHASES, "rest")) + " | us per particle-iteration | wall-clock per simulated s | threads | ILU builds/step |")
+            (*PHASES, "rest")) + " | us per particle-iteration | wall-clock per simulated s | threads | factor builds/step |")
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     for name, r in rows:
@@ -169,7 +172,7 @@ def table(rows):
 def scaling(sizes, sets, steps=5):
     """Still tank of about N particles, implicit, ``steps`` steps after 2 warm-up steps."""
     print("\n| N particles | iterations/step | " + " | ".join(f"{k} [us/p/it]" for k in (*PHASES, "rest"))
-          + " | total [us/p/it] | threads | ILU builds/step |")
+          + " | total [us/p/it] | threads | factor builds/step |")
     print("|" + "---|" * (len(PHASES) + 6))
     for n in sizes:
         height = 0.5

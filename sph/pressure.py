@@ -23,7 +23,7 @@ from numba import njit, prange
 
 from .particles import FLUID
 
-PRECONDITIONERS = ("ilu", "amg", "jacobi", "direct")
+PRECONDITIONERS = ("ilu", "lu", "amg", "jacobi", "direct")
 
 
 class PressureSolveError(RuntimeError):
@@ -148,7 +148,8 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
 
 
 # a kept preconditioner is rebuilt once the extra applications it has cost add up to
-# this: an ILU build at 5,000 unknowns costs 55-75 applications (docs/performance.md)
+# this: at 5,600 unknowns an LU build costs about 40 applications (an ILU build 55-75);
+# for the LU on captured Zhou systems 20 or 80 is no better (docs/performance.md, session 8)
 REBUILD_APPLICATIONS = 40
 
 
@@ -226,6 +227,15 @@ def _preconditioner(A, kind):
         # a better preconditioner (benchmarks/pressure.py)
         ilu = spla.spilu(A.tocsc(), drop_tol=1e-4, fill_factor=10, permc_spec="MMD_AT_PLUS_A")
         return spla.LinearOperator(A.shape, ilu.solve, dtype=np.float64)  # (no dtype: SciPy probes with a solve)
+    if kind == "lu":
+        # the complete factor, in SuperLU's symmetric mode: the minimum-degree order of
+        # A^T + A on rows and columns alike, a row exchange only where the diagonal is
+        # below 0.1 of its column (the rows are scaled by their diagonal, so rarely).
+        # Keeping the structure symmetric makes it 1.5-2x cheaper to build than the ILU
+        # above, and a fresh factor solves in one application (docs/performance.md)
+        lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                       options={"SymmetricMode": True})
+        return spla.LinearOperator(A.shape, lu.solve, dtype=np.float64)
     if kind == "amg":
         import pyamg
 
@@ -265,7 +275,7 @@ def _krylov(A, b, x0, M, rtol, maxiter):
     return x, count[0], np.linalg.norm(b - A @ x)
 
 
-def solve_system(A, b, x0=None, preconditioner="ilu", rtol=1e-10, maxiter=500, reuse=None,
+def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, reuse=None,
                  correct_changed_rows=False):
     """Solve A x = b with BiCGSTAB (GMRES where it falls short) or a direct solve;
     returns x and SolveInfo (its ``iterations``: preconditioner applications).
@@ -367,7 +377,7 @@ def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt):
     return (rho / dt) * np.where(kind == FLUID, div, wall_normal)
 
 
-def solve_pressure(geom, kind, normals, rhs, known_p=None, x0=None, preconditioner="ilu",
+def solve_pressure(geom, kind, normals, rhs, known_p=None, x0=None, preconditioner="lu",
                    rtol=1e-10, surface_distance=None, reuse=None, correct_changed_rows=False):
     """Pressure at every particle: unknowns from the solve, the rest from ``known_p`` (or 0).
     reuse: see solve_system; with it the system is a full one (:func:`assemble`), so

@@ -64,7 +64,7 @@ Scene file layout and defaults (``required`` keys have no default)::
     solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
                                         # (Krylov); 1e-6 is 9-32% faster per step, but the
                                         # Zhou wall pressure after the impact was noisier
-    correct_changed_rows = false        # experimental: a kept ILU corrected on the rows that
+    correct_changed_rows = false        # experimental: a kept factor corrected on the rows that
                                         # changed most since its build (sph.pressure.corrected;
                                         # explicit Zhou 5% faster, but 2 of 6 Zhou ensemble
                                         # runs failed with it: docs/performance.md)
@@ -76,7 +76,10 @@ Scene file layout and defaults (``required`` keys have no default)::
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
                                         # for quadratics: second-order Neumann rows, 2x more accurate
                                         # first solve, but the Zhou impact diverges with it)
-    preconditioner = "ilu"              # "ilu" | "amg" | "jacobi" | "direct"
+    preconditioner = "lu"               # "lu" (the complete factor, kept over passes and steps
+                                        # and rebuilt as it ages) | "ilu" (incomplete: half the
+                                        # memory at 10^5+ particles in a square domain, slower) |
+                                        # "amg" | "jacobi" | "direct"
     wall_condition = "momentum"         # wall rows n.G(p) = rho n.(g + viscous terms) | "gravity":
                                         # rho g.n (the paper's; needed at a moving lid's corners)
     disorder = 0.0                      # [0, 0.45]: initial fluid lattice moved by up to this
@@ -227,7 +230,7 @@ OPERATORS = ("consistent", "standard")
 WEIGHTS = ("paper", "fm11")
 KERNELS = ("quadratic", "wendland")
 WALL_GRADIENTS = ("quadratic", "linear")
-PRECONDITIONERS = ("ilu", "amg", "jacobi", "direct")
+PRECONDITIONERS = ("ilu", "lu", "amg", "jacobi", "direct")
 WALL_CONDITIONS = ("momentum", "gravity")
 SURFACE_CONDITIONS = ("extrapolated", "dirichlet")
 TURBULENCE_MODELS = ("none", "sps")
@@ -348,7 +351,7 @@ class Numerics:
     min_dt: float = 1.0e-8
     threads: int = 0
     wall_gradient: str = "linear"
-    preconditioner: str = "ilu"
+    preconditioner: str = "lu"
     wall_condition: str = "momentum"
     disorder: float = 0.0
     seed: int = 0
@@ -768,7 +771,7 @@ def _parse_numerics(t: _Table) -> Numerics:
                                           f"= {_fmt(max_dt)}")
     threads = t.integer("threads", 0, lo=0)
     wall_gradient = t.choice("wall_gradient", WALL_GRADIENTS, "linear")
-    preconditioner = t.choice("preconditioner", PRECONDITIONERS, "ilu")
+    preconditioner = t.choice("preconditioner", PRECONDITIONERS, "lu")
     wall_condition = t.choice("wall_condition", WALL_CONDITIONS, "momentum")
     disorder = t.number("disorder", 0.0, lo=0.0, hi=0.45)
     seed = t.integer("seed", 0, lo=0)

@@ -240,12 +240,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                     stats.retries += 1
             check_state(stepper, new, speed_limit)
             breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
-            if stepper.shifts_after_step:
-                new = stepper.shift(new, rep.geometry, dt)
-                geom = None
-            else:
-                geom = rep.geometry
-            state = new
+            state, geom = stepper.after_step(new, rep, dt)
             solver_state[0] = stepper.solver_state()
             last = (rep.geometry, rep.divergence)
             stats.steps += 1

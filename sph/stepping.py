@@ -453,6 +453,14 @@ class Stepper:
             return state
         return self._shifted(state, geom, dt)
 
+    def after_step(self, state, report, dt):
+        """(the state after the step's shift, the geometry the next step can start
+        from): the step's own geometry, unless :meth:`shift` moved the particles
+        after it was built (then None, and the next step builds one)."""
+        if self.shifts_after_step:
+            return self._shifted(state, report.geometry, dt), None
+        return state, report.geometry
+
     def _shifted(self, state, geom, dt):
         """The shift dr_i (sph.shifting), its Taylor corrections of u and p and the
         wall margins, from ``geom``: the geometry at state.positions ("new") or at the

@@ -39,8 +39,17 @@ def test_capture_then_replay_policies_on_the_same_systems(tmp_path, capsys):
     assert rows["none"][3] == rows["plain"][3] and float(rows["none"][6]) == 0.0
     assert float(rows["rows"][3]) < float(rows["plain"][3])  # every row exact: fewer applications
     assert pressure.changed_rows.__defaults__ == (pressure.CHANGED_ROW_TOLERANCE, pressure.CHANGED_ROWS_MAX)
+    # the preconditioner key reaches the solve: the complete factor takes fewer
+    # applications than the incomplete one, for the same solutions within the tolerance
+    capsys.readouterr()
+    bench.main(["replay", str(out), "--repeats", "1", "--policy", "ilu: preconditioner=ilu",
+                "--policy", "lu: preconditioner=lu"])
+    rows = {r[0]: r for r in ([c.strip() for c in line.strip("|").split("|")]
+                              for line in capsys.readouterr().out.splitlines() if line.startswith("| "))}
+    assert 1.0 <= float(rows["lu"][3]) < float(rows["ilu"][3])
+    assert 0.0 < float(rows["lu"][6]) < 1e-6
     for bad, words in (("nothing=1", ("nothing=1", "rebuild")), ("rebuild=x", ("rebuild", "int")),
-                       ("permc=RANDOM", ("permc", "COLAMD"))):
+                       ("permc=RANDOM", ("permc", "COLAMD")), ("preconditioner=cholesky", ("preconditioner", "lu"))):
         try:
             bench.main(["replay", str(out), "--policy", f"bad: {bad}"])
         except SystemExit as e:

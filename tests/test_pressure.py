@@ -114,12 +114,29 @@ def test_manufactured_solution_converges_on_the_perturbed_lattice():
     assert order(errors) >= 0.9
 
 
-@pytest.mark.parametrize("preconditioner", ["ilu", "amg", "jacobi"])
+@pytest.mark.parametrize("preconditioner", ["ilu", "lu", "amg", "jacobi"])
 def test_preconditioners_agree_with_the_direct_solve(preconditioner):
     _, _, p_direct, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025, preconditioner="direct")
     _, _, p, info = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025, preconditioner=preconditioner)
     assert info.iterations > 0 and info.residual <= 1e-9
     np.testing.assert_allclose(p, p_direct, atol=1e-6 * np.abs(p_direct).max())
+
+
+def test_a_fresh_complete_factor_solves_in_one_application():
+    # "lu" is the whole LU factor: its first application is the solution (to
+    # round-off), so BiCGSTAB stops after it
+    _, _, _, info = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025, preconditioner="lu")
+    assert info.iterations == 1 and info.residual <= 1e-12
+
+
+def test_the_complete_factor_exchanges_rows_where_the_diagonal_vanishes():
+    # symmetric mode keeps the diagonal pivots, but not a zero one
+    from sph.pressure import _preconditioner
+
+    A = sp.csr_matrix(np.array([[0.0, 2.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0],
+                                [0.0, 0.0, 3.0, 1.0], [0.0, 0.0, 1.0, 0.0]]))
+    b = np.array([1.0, 2.0, 3.0, 4.0])
+    np.testing.assert_allclose(A @ _preconditioner(A, "lu").matvec(b), b, atol=1e-14)
 
 
 def test_matrix_rows_are_the_operators():
@@ -169,25 +186,26 @@ def test_full_system_has_the_reduced_solution_and_exact_known_rows():
     assert info.unknowns == int((unknown >= 0).sum()) and reuse["builds"] == 1
 
 
-def test_a_preconditioner_kept_from_an_earlier_geometry_still_solves_to_tolerance():
-    # the particles move and the free surface changes (a lower column): the ILU of
+@pytest.mark.parametrize("kind", ["ilu", "lu"])
+def test_a_preconditioner_kept_from_an_earlier_geometry_still_solves_to_tolerance(kind):
+    # the particles move and the free surface changes (a lower column): the factor of
     # the first geometry serves the second one, or is rebuilt, never a wrong answer
     ps, geom, _, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025)
     reuse = {}
-    solve_pressure(geom, ps.kind, ps.normals, _column_rhs(ps, geom), reuse=reuse)
+    solve_pressure(geom, ps.kind, ps.normals, _column_rhs(ps, geom), preconditioner=kind, reuse=reuse)
     rng = np.random.default_rng(3)
     moved = ps.positions + np.where(ps.kind[:, None] == FLUID, 0.1 * 0.025 * rng.standard_normal((ps.n, 2)), 0.0)
     params = GeometryParams(h=2.5 * 0.025, h_over_dx=2.5)
     geom2 = build_geometry(moved, ps.kind, ps.volumes, ps.normals, params)
     rhs2 = _column_rhs(ps, geom2)
     p_direct, _ = solve_pressure(geom2, ps.kind, ps.normals, rhs2, preconditioner="direct")
-    p_kept, info = solve_pressure(geom2, ps.kind, ps.normals, rhs2, reuse=reuse)
-    assert reuse["builds"] == 1 and info.residual <= 1e-8 and info.iterations > 0  # the acceptance bound
+    p_kept, info = solve_pressure(geom2, ps.kind, ps.normals, rhs2, preconditioner=kind, reuse=reuse)
+    assert reuse["builds"] == 1 and info.residual <= 1e-8 and info.iterations > 1  # the acceptance bound
     np.testing.assert_allclose(p_kept, p_direct, atol=1e-7 * np.abs(p_direct).max())
     # a preconditioner of an unrelated matrix is replaced, not trusted
     A, b, _ = assemble(geom2, ps.kind, ps.normals, rhs2, full=True)
     reuse.update(M=spla.LinearOperator(A.shape, lambda v: -v), fresh_iterations=2, stale=False)
-    _, info = solve_system(A, b, reuse=reuse)
+    _, info = solve_system(A, b, preconditioner=kind, reuse=reuse)
     assert reuse["builds"] == 2 and info.residual <= 1e-8
 
 
@@ -238,6 +256,25 @@ def test_the_rebuild_count_survives_a_checkpoint():
     assert restore_reuse(state)["excess"] == 17
     old = dict(state, preconditioner_reuse={k: v for k, v in state["preconditioner_reuse"].items() if k != "excess"})
     assert restore_reuse(old)["excess"] == 0
+
+
+@pytest.mark.parametrize("kind", ["ilu", "lu"])
+def test_a_restored_preconditioner_is_the_kept_one(kind):
+    # a checkpoint keeps the matrix the factor was built from: the restored factor
+    # gives the kept one's solve of another system bit for bit (a resume repeats the run)
+    from sph.pressure import restore_reuse, reuse_state
+
+    n = 200
+    A0 = sp.diags([-1.0, 4.0, -1.2], [-1, 0, 1], shape=(n, n), format="csr")
+    A1 = sp.diags([-1.1, 4.0, -1.0], [-1, 0, 1], shape=(n, n), format="csr")
+    b = np.cos(np.arange(n))
+    kept = {}
+    solve_system(A0, b, preconditioner=kind, reuse=kept)
+    restored = restore_reuse(reuse_state(kept))
+    x_kept, info_kept = solve_system(A1, b, preconditioner=kind, reuse=kept)
+    x_restored, info_restored = solve_system(A1, b, preconditioner=kind, reuse=restored)
+    assert kept["builds"] == restored["builds"] == 1 and restored["kind"] == kind
+    assert np.array_equal(x_kept, x_restored) and info_kept.iterations == info_restored.iterations > 1
 
 
 def test_a_kept_factor_corrected_on_the_changed_rows_needs_fewer_applications():

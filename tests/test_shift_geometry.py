@@ -28,8 +28,7 @@ def _developed(st, ps, steps=15):
     for _ in range(steps):
         dt = st.time_step(s)
         s, rep = st.step(s, dt, geom)
-        s = st.shift(s, rep.geometry, dt)
-        geom = None if st.shifts_after_step else rep.geometry
+        s, geom = st.after_step(s, rep, dt)
     return s, geom
 
 
@@ -49,11 +48,27 @@ def test_pass_shifts_inside_the_step_with_the_first_pass_geometry(scheme):
     for name in ("positions", "velocity", "pressure"):
         assert np.array_equal(getattr(shifted, name), getattr(expected, name)), name
     assert st.shift(shifted, rep.geometry, dt) is shifted  # not shifted twice
+    kept, carried = st.after_step(shifted, rep, dt)
+    assert kept is shifted and carried is rep.geometry
     fresh = st.geometry(shifted.positions)  # the carried geometry is the one at the new positions
     assert np.array_equal(rep.geometry.nb.indices, fresh.nb.indices)
     assert np.array_equal(rep.geometry.ops.psi, fresh.ops.psi, equal_nan=True)
     assert np.array_equal(rep.geometry.free_surface, fresh.free_surface)
     assert np.array_equal(rep.divergence, fresh.ops.divergence(shifted.velocity), equal_nan=True)
+
+
+def test_with_new_the_particles_are_shifted_after_the_step_and_its_geometry_not_carried():
+    st, ps = _stepper()
+    assert st.shifts_after_step
+    s, geom = _developed(st, ps, steps=3)
+    assert geom is None
+    dt = st.time_step(s)
+    new, rep = st.step(s, dt)
+    shifted, carried = st.after_step(new, rep, dt)
+    expected = st.shift(new, rep.geometry, dt)
+    assert carried is None and not np.array_equal(shifted.positions, new.positions)
+    for name in ("positions", "velocity", "pressure"):
+        assert np.array_equal(getattr(shifted, name), getattr(expected, name)), name
 
 
 def test_bad_values_name_the_key_and_what_is_allowed():

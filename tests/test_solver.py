@@ -237,7 +237,7 @@ def test_correct_changed_rows_is_wired_and_stays_within_the_solver_tolerance():
     states = []
     for on in ("false", "true"):
         scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[
-            f"numerics.dx={A / 10}", f"numerics.correct_changed_rows={on}"])
+            f"numerics.dx={A / 10}", f"numerics.correct_changed_rows={on}", "numerics.preconditioner=ilu"])
         ps = scene_particles(scene)
         st = Stepper(scene, ps)
         s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
