@@ -17,7 +17,7 @@ microseconds per particle and iteration and the wall-clock per simulated second.
 
 Table 2 (--scaling): a still tank of N particles (hydrostatic_tank.toml widened),
 --steps implicit steps (default 5 here) after two, the cost per particle and
-iteration of each phase: how the cost grows from 10^4 to 10^6 particles. A kept ILU
+iteration of each phase: how the cost grows from 10^4 to 10^6 particles. A kept factor
 is rebuilt now and then (the builds column): a build in the window costs the solve
 column several times its application cost.
 

@@ -14,6 +14,7 @@ and it makes the wall-normal part of the corrected velocity vanish.
 Each row is divided by its diagonal before the solve.
 """
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -231,10 +232,18 @@ def _preconditioner(A, kind):
         # the complete factor, in SuperLU's symmetric mode: the minimum-degree order of
         # A^T + A on rows and columns alike, a row exchange only where the diagonal is
         # below 0.1 of its column (the rows are scaled by their diagonal, so rarely).
-        # Keeping the structure symmetric makes it 1.5-2x cheaper to build than the ILU
-        # above, and a fresh factor solves in one application (docs/performance.md)
-        lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
-                       options={"SymmetricMode": True})
+        # The symmetric structure makes it 2.6x cheaper to build than with partial
+        # pivoting, 1.6x cheaper than the ILU above on the Zhou and strip-tank systems
+        # (not in square domains, where it also takes twice the ILU's memory), and a
+        # fresh factor solves in one application (docs/performance.md, session 8)
+        try:
+            lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                           options={"SymmetricMode": True})
+        except MemoryError:
+            warnings.warn(f"no memory for the complete LU factor of {A.shape[0]} unknowns: this "
+                          f"build is an ILU (set numerics.preconditioner = \"ilu\" for such domains)",
+                          RuntimeWarning, stacklevel=2)
+            return _preconditioner(A, "ilu")
         return spla.LinearOperator(A.shape, lu.solve, dtype=np.float64)
     if kind == "amg":
         import pyamg

@@ -66,8 +66,8 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # Zhou wall pressure after the impact was noisier
     correct_changed_rows = false        # experimental: a kept factor corrected on the rows that
                                         # changed most since its build (sph.pressure.corrected;
-                                        # explicit Zhou 5% faster, but 2 of 6 Zhou ensemble
-                                        # runs failed with it: docs/performance.md)
+                                        # measured with the ILU: explicit Zhou 5% faster, but 2
+                                        # of 6 Zhou ensemble runs failed with it: docs/performance.md)
     shift_geometry = "new"              # the geometry the particle shift uses: "new" (at the
                                         # step's new positions: one more geometry per step) |
                                         # "pass" (the step's first pass's, one step old: the

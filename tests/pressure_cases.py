@@ -9,7 +9,7 @@ RHO, G = 1000.0, 9.81
 
 
 def first_step(length, height, water, dx, h_over_dx=2.5, scheme="consistent", weight="paper",
-               surface_distance=None, boundary_gradient="quadratic", preconditioner="ilu", dt=1e-3):
+               surface_distance=None, boundary_gradient="quadratic", preconditioner="lu", dt=1e-3):
     """Particles, geometry, pressure and solve info of a first step from rest:
     u* = g dt at every fluid and wet wall particle."""
     ps = build_particles(length, height, water, dx)

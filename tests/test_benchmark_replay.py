@@ -23,7 +23,7 @@ def test_capture_then_replay_policies_on_the_same_systems(tmp_path, capsys):
     saved = (pressure.REBUILD_APPLICATIONS, pressure._preconditioner)
     capsys.readouterr()
     bench.main(["replay", str(out), "--repeats", "1", "--policy", "default:", "--policy", "again:",
-                "--policy", "loose: rtol=1e-4 rebuild=5 drop_tol=1e-3"])
+                "--policy", "loose: rtol=1e-4 rebuild=5 preconditioner=ilu drop_tol=1e-3"])
     assert (pressure.REBUILD_APPLICATIONS, pressure._preconditioner) == saved
     rows = {r[0]: r for r in ([c.strip() for c in line.strip("|").split("|")]
                               for line in capsys.readouterr().out.splitlines() if line.startswith("| "))}

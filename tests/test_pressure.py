@@ -129,14 +129,38 @@ def test_a_fresh_complete_factor_solves_in_one_application():
     assert info.iterations == 1 and info.residual <= 1e-12
 
 
-def test_the_complete_factor_exchanges_rows_where_the_diagonal_vanishes():
-    # symmetric mode keeps the diagonal pivots, but not a zero one
+def test_the_complete_factor_exchanges_rows_where_a_diagonal_pivot_is_tiny():
+    # symmetric mode keeps the diagonal pivots, but not one far below its column:
+    # the leaf (eliminated first by minimum degree) has a 1e-14 diagonal; taking it as
+    # the pivot loses about 1e-3 of the solution, the threshold exchange keeps round-off
     from sph.pressure import _preconditioner
 
-    A = sp.csr_matrix(np.array([[0.0, 2.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0],
-                                [0.0, 0.0, 3.0, 1.0], [0.0, 0.0, 1.0, 0.0]]))
-    b = np.array([1.0, 2.0, 3.0, 4.0])
-    np.testing.assert_allclose(A @ _preconditioner(A, "lu").matvec(b), b, atol=1e-14)
+    n = 8
+    M = np.zeros((n, n))
+    M[1:, 1:] = 3.0 * np.eye(n - 1) + 0.3 * np.random.default_rng(0).standard_normal((n - 1, n - 1))
+    M[0, 0], M[0, 1], M[1, 0] = 1e-14, 1.0, 1.0
+    A = sp.csr_matrix(M)
+    b = np.arange(1.0, n + 1.0)
+    x = _preconditioner(A, "lu").matvec(b)
+    assert np.linalg.norm(A @ x - b) <= 1e-12 * np.linalg.norm(b)
+
+
+def test_the_complete_factor_out_of_memory_falls_back_to_the_ilu(monkeypatch):
+    # a domain too wide for the complete factor: the incomplete one, with a warning
+    # that names the key, instead of a crashed run
+    import sph.pressure as pressure
+
+    def no_memory(*args, **kwargs):
+        raise MemoryError
+
+    A = sp.diags([-1.0, 4.0, -1.0], [-1, 0, 1], shape=(50, 50), format="csr")
+    monkeypatch.setattr(pressure.spla, "splu", no_memory)
+    with pytest.warns(RuntimeWarning, match="numerics.preconditioner"):
+        M = pressure._preconditioner(A, "lu")
+    b = np.ones(50)
+    with pytest.warns(RuntimeWarning, match="no memory"):
+        x, info = solve_system(A, b, preconditioner="lu")  # the whole solve, on the fallback
+    assert info.residual <= 1e-10 and np.linalg.norm(A @ M.matvec(b) - b) < 1e-2 * np.linalg.norm(b)
 
 
 def test_matrix_rows_are_the_operators():

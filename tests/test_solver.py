@@ -231,7 +231,10 @@ def test_every_stepper_keeps_freed_memory_and_a_freed_large_array_comes_from_the
 def test_correct_changed_rows_is_wired_and_stays_within_the_solver_tolerance():
     """numerics.correct_changed_rows (opt-in): the kept factor corrected on the rows
     that changed gives another run (so the key reaches the solve), within the
-    solver tolerance of the plain one over 25 steps of the square dam break."""
+    solver tolerance of the plain one over 25 steps of the square dam break. With the
+    ILU, as the opt-in was measured: with the complete factor ("lu") no row of this
+    coarse case changes by the selection's 5% within these steps, so the two runs
+    are the same."""
     from sph.stepping import State
 
     states = []
