@@ -211,6 +211,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     last_checkpoint = time.perf_counter()
     geom = None
     status, message = "completed", ""
+    failure = None
     steps_this_call = 0
     last = (None, None)
     end = scene.numerics.end_time
@@ -271,6 +272,10 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         status, message = f"diverged: {e.cause}", str(e)
     except KeyboardInterrupt:
         status, message = "interrupted", f"interrupted at step {state.step}, t = {state.time:.6g} s"
+    except Exception as exc:  # noqa: BLE001 - any other error: keep what the run wrote, then raise it
+        failure = exc
+        status = f"failed: {type(exc).__name__}"
+        message = f"{type(exc).__name__} in step {state.step + 1} (from t = {state.time:.6g} s): {exc}"
     stats.wall_clock = time.perf_counter() - wall0
     if not frames.frames or frames.frames[-1][0] < state.time:
         frames.write(state.time, state.positions, frame_data(stepper, state, *last))
@@ -278,4 +283,6 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     result = summary(status, message)
     write_summary(out, result)
     progress.show(state, stats.iterations[-1] if stats.iterations else 0, force=True)
+    if failure is not None:  # the outputs and a checkpoint of the last whole step are written
+        raise failure
     return result

@@ -93,6 +93,33 @@ def test_a_blow_up_stops_with_a_message_and_keeps_its_outputs(tmp_path, capsys, 
     assert (out / "checkpoint.npz").exists()
 
 
+def test_an_error_in_the_solver_keeps_the_outputs_and_is_raised(tmp_path, monkeypatch):
+    # not a blow-up but an error (out of memory, a bug): the summary names it, the frames
+    # so far and a checkpoint of the last whole step are kept, and the error is raised
+    import sph.stepping as stepping
+
+    original = stepping.Stepper.step
+
+    def step(self, state, dt, geom=None):
+        if state.step == 4:
+            raise MemoryError("no room for the factor")
+        return original(self, state, dt, geom)
+
+    monkeypatch.setattr(stepping.Stepper, "step", step)
+    out = tmp_path / "run"
+    with pytest.raises(MemoryError, match="no room"):
+        main(["run", SCENE, "--out", str(out), *COARSE, "--set", "output.interval=0.001", "--quiet"])
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed: MemoryError" and "no room" in summary["message"]
+    assert summary["steps"] == 4 and "in step 5" in summary["message"]
+    for _, name in read_pvd(out / "particles.pvd"):
+        pv.read(out / name)  # every listed frame is complete
+    monkeypatch.setattr(stepping.Stepper, "step", original)  # the checkpoint resumes the run
+    assert main(["run", SCENE, "--out", str(out), *COARSE, "--set", "output.interval=0.001",
+                 "--set", "numerics.end_time=0.01", "--resume", "--quiet"]) == 0
+    assert json.loads((out / "summary.json").read_text())["status"] == "completed"
+
+
 def _split_run_repeats_whole_run(scene, args, steps, tmp_path):
     """A run stopped after ``steps`` steps and resumed writes the frames (positions and
     pressure, bit for bit) of the run done in one go."""
