@@ -143,35 +143,38 @@ def limit_to_walls(old, new, walls, margin):
 
 
 @njit(cache=True, parallel=True)
-def _bound_to_neighbours(offsets, indices, f, corrected):
-    """corrected_i clipped to [min, max] of f over particle i and its neighbours."""
-    n = offsets.shape[0] - 1
-    out = corrected.copy()
+def _taylor_sweep(offsets, indices, g, valid_gradient, f, dr, bounded, out):
+    """out[i, c] = f[i, c] + dr_i . G_i(f[:, c]), G_i = sum_j g_ij (f_j - f_i) taken
+    as 0 where it is undefined or not finite (per component); with ``bounded``
+    clipped to [min, max] of f[:, c] over particle i and its neighbours. One sweep of
+    the pairs for every component (the row stays in cache between them)."""
+    n, m = f.shape
     for i in prange(n):
-        lo = hi = f[i]
-        for k in range(offsets[i], offsets[i + 1]):
-            v = f[indices[k]]
-            lo = min(lo, v)
-            hi = max(hi, v)
-        out[i] = min(max(corrected[i], lo), hi)
-    return out
-
-
-def _correct_component(geom, f, dr, bounded):
-    g = geom.ops.gradient(f)
-    g[~np.isfinite(g)] = 0.0
-    corrected = f + np.einsum("ij,ij->i", dr, g)
-    if bounded:
-        corrected = _bound_to_neighbours(geom.nb.offsets, geom.nb.indices, f, corrected)
-    return corrected
+        for c in range(m):
+            fi = f[i, c]
+            gx = gy = 0.0
+            lo = hi = fi
+            for k in range(offsets[i], offsets[i + 1]):
+                v = f[indices[k], c]
+                df = v - fi
+                gx += g[k, 0] * df
+                gy += g[k, 1] * df
+                lo = min(lo, v)
+                hi = max(hi, v)
+            if not valid_gradient[i] or not np.isfinite(gx):
+                gx = 0.0
+            if not valid_gradient[i] or not np.isfinite(gy):
+                gy = 0.0
+            corrected = fi + (dr[i, 0] * gx + dr[i, 1] * gy)
+            out[i, c] = min(max(corrected, lo), hi) if bounded else corrected
 
 
 def taylor_correct(geom, field, dr, bounded=True):
-    """field_i + dr_i . G_i(field) for a scalar (N,) or vector (N, 2) field
-    (component-wise within the neighbour range when ``bounded``)."""
-    if field.ndim == 1:
-        return _correct_component(geom, np.ascontiguousarray(field, dtype=np.float64), dr, bounded)
-    out = field.copy()
-    for c in range(field.shape[1]):
-        out[:, c] = _correct_component(geom, np.ascontiguousarray(field[:, c], dtype=np.float64), dr, bounded)
-    return out
+    """field_i + dr_i . G_i(field) for a scalar (N,) or, component-wise, a vector
+    (N, k) field (within the neighbour range when ``bounded``)."""
+    f = np.ascontiguousarray(field, dtype=np.float64)
+    f2 = f.reshape(f.shape[0], -1)
+    out = np.empty_like(f2)
+    _taylor_sweep(geom.nb.offsets, geom.nb.indices, geom.ops.g, geom.ops.valid_gradient, f2,
+                  np.ascontiguousarray(dr, dtype=np.float64), bool(bounded), out)
+    return out.reshape(f.shape)

@@ -475,7 +475,8 @@ class Stepper:
                                                   ph.compression_shift, self.dx, self.scene.numerics.kernel), self.dx)
         r = limit_to_walls(state.positions, state.positions + dr, self.walls, self.margin)
         dr = r - state.positions
-        u = taylor_correct(geom, state.velocity, dr)
+        up = taylor_correct(geom, np.column_stack([state.velocity, state.pressure]), dr)  # one sweep
+        u = np.ascontiguousarray(up[:, :2])
         u[self.wall] = self.u_wall[self.wall]
-        p = taylor_correct(geom, state.pressure, dr)
+        p = np.ascontiguousarray(up[:, 2])
         return State(r, u, p, state.time, state.step)
