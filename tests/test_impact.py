@@ -37,6 +37,29 @@ def test_bounded_taylor_correction_is_exact_on_a_linear_field_inside_the_fluid()
     np.testing.assert_allclose(taylor_correct(geom, f, dr)[inside], exact[inside], rtol=1e-10, atol=1e-10)
 
 
+def test_taylor_correction_of_a_vector_field_is_that_of_each_component():
+    # one sweep for every component (u_x, u_y, p after a shift): each column exactly as
+    # if corrected alone, with and without the bound, NaN gradients taken as zero
+    ps, pos, geom = _block()
+    rng = np.random.default_rng(2)
+    fields = np.column_stack([np.sin(3 * pos[:, 0]), pos[:, 1] ** 2, rng.standard_normal(ps.n)])
+    dr = 0.1 * DX * rng.uniform(-1, 1, (ps.n, 2))
+    assert not geom.ops.valid_gradient.all()  # rows whose gradient is undefined are in the test
+    for bounded in (True, False):
+        together = taylor_correct(geom, fields, dr, bounded=bounded)
+        assert together.shape == fields.shape
+        for c in range(3):
+            alone = taylor_correct(geom, np.ascontiguousarray(fields[:, c]), dr, bounded=bounded)
+            assert np.array_equal(together[:, c], alone)
+            assert np.all(np.isfinite(alone))
+    # the unbounded correction is f + dr . G(f) with the operators' own gradient, bit for bit
+    for c in range(3):
+        g = geom.ops.gradient(fields[:, c])
+        g[~np.isfinite(g)] = 0.0
+        expected = fields[:, c] + (dr[:, 0] * g[:, 0] + dr[:, 1] * g[:, 1])
+        assert np.array_equal(taylor_correct(geom, np.ascontiguousarray(fields[:, c]), dr, bounded=False), expected)
+
+
 def test_bounded_taylor_correction_makes_no_new_extremum():
     # an outlier (a spike at one particle) shifted away from its neighbours grows
     # with the unbounded correction (the amplification of the surge tip) and is held
