@@ -41,6 +41,11 @@ MAX_RETRIES = 4  # a step whose implicit loop or pressure solve fails is retried
 SPEED_LIMIT_FACTOR = 10.0  # a speed above 10 sqrt(2 g H) (or 10 x the lid speed) is a blow-up
 
 
+class RunFailed(RuntimeError):
+    """A run stopped by an error that is not a blow-up (out of memory, a bug); raised
+    from that error, after the run's outputs are written (:func:`run`)."""
+
+
 class RunDiverged(RuntimeError):
     def __init__(self, cause, step, t, particle=None, detail=""):
         where = f" (particle {particle})" if particle is not None else ""
@@ -212,11 +217,13 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     geom = None
     status, message = "completed", ""
     failure = None
+    phase = "step"  # "outputs" once the state has moved on and its outputs are being written
     steps_this_call = 0
     last = (None, None)
     end = scene.numerics.end_time
     try:
         while state.time < end * (1 - 1e-12) and (max_steps is None or steps_this_call < max_steps):
+            phase = "step"
             dt = stepper.time_step(state)
             t_next = times[next_out] if next_out < len(times) else end
             if state.time + dt >= t_next - 1e-12 * max(1.0, end):
@@ -242,6 +249,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             check_state(stepper, new, speed_limit)
             breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
             state, geom = stepper.after_step(new, rep, dt)
+            phase = "outputs"
             solver_state[0] = stepper.solver_state()
             last = (rep.geometry, rep.divergence)
             stats.steps += 1
@@ -274,15 +282,24 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         status, message = "interrupted", f"interrupted at step {state.step}, t = {state.time:.6g} s"
     except Exception as exc:  # noqa: BLE001 - any other error: keep what the run wrote, then raise it
         failure = exc
-        status = f"failed: {type(exc).__name__}"
-        message = f"{type(exc).__name__} in step {state.step + 1} (from t = {state.time:.6g} s): {exc}"
+        where = (f"in step {state.step + 1} (from t = {state.time:.6g} s)" if phase == "step"
+                 else f"writing the outputs of step {state.step} (t = {state.time:.6g} s)")
+        status, message = f"failed: {type(exc).__name__}", f"{type(exc).__name__} {where}: {exc}"
     stats.wall_clock = time.perf_counter() - wall0
-    if not frames.frames or frames.frames[-1][0] < state.time:
-        frames.write(state.time, state.positions, frame_data(stepper, state, *last))
-    checkpoint_now()
-    result = summary(status, message)
-    write_summary(out, result)
+    try:
+        # a last frame and a checkpoint of the last whole step; after a failure in a
+        # step's outputs the last checkpoint written stands (this step's are incomplete)
+        if failure is None or phase == "step":
+            if not frames.frames or frames.frames[-1][0] < state.time:
+                frames.write(state.time, state.positions, frame_data(stepper, state, *last))
+            checkpoint_now()
+        result = summary(status, message)
+        write_summary(out, result)
+    except Exception as exc:  # noqa: BLE001 - the first error is the one to report
+        if failure is None:
+            raise
+        failure.add_note(f"writing the run's outputs after it also failed: {type(exc).__name__}: {exc}")
     progress.show(state, stats.iterations[-1] if stats.iterations else 0, force=True)
-    if failure is not None:  # the outputs and a checkpoint of the last whole step are written
-        raise failure
+    if failure is not None:
+        raise RunFailed(message) from failure
     return result

@@ -93,11 +93,17 @@ def test_a_blow_up_stops_with_a_message_and_keeps_its_outputs(tmp_path, capsys, 
     assert (out / "checkpoint.npz").exists()
 
 
-def test_an_error_in_the_solver_keeps_the_outputs_and_is_raised(tmp_path, monkeypatch):
-    # not a blow-up but an error (out of memory, a bug): the summary names it, the frames
-    # so far and a checkpoint of the last whole step are kept, and the error is raised
+def test_an_error_in_a_step_keeps_the_outputs_and_a_checkpoint_that_resumes(tmp_path, monkeypatch):
+    # not a blow-up but an error (out of memory, a bug) in step 5: the summary names it,
+    # the frames so far and a checkpoint of step 4 are kept, RunFailed is raised from
+    # the error, and the resumed run writes what a run done in one go writes
     import sph.stepping as stepping
+    from sph.output import load_checkpoint
+    from sph.simulation import RunFailed
 
+    args = [*COARSE, "--set", "output.interval=0.001", "--set", "numerics.end_time=0.01", "--quiet"]
+    whole = tmp_path / "whole"
+    assert main(["run", SCENE, "--out", str(whole), *args]) == 0
     original = stepping.Stepper.step
 
     def step(self, state, dt, geom=None):
@@ -107,17 +113,50 @@ def test_an_error_in_the_solver_keeps_the_outputs_and_is_raised(tmp_path, monkey
 
     monkeypatch.setattr(stepping.Stepper, "step", step)
     out = tmp_path / "run"
-    with pytest.raises(MemoryError, match="no room"):
-        main(["run", SCENE, "--out", str(out), *COARSE, "--set", "output.interval=0.001", "--quiet"])
+    with pytest.raises(RunFailed, match="no room") as raised:
+        main(["run", SCENE, "--out", str(out), *args])
+    assert isinstance(raised.value.__cause__, MemoryError)
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "failed: MemoryError" and "no room" in summary["message"]
-    assert summary["steps"] == 4 and "in step 5" in summary["message"]
+    assert summary["status"] == "failed: MemoryError" and "in step 5" in summary["message"]
+    assert summary["steps"] == 4 and load_checkpoint(out)["step"] == 4
     for _, name in read_pvd(out / "particles.pvd"):
         pv.read(out / name)  # every listed frame is complete
-    monkeypatch.setattr(stepping.Stepper, "step", original)  # the checkpoint resumes the run
-    assert main(["run", SCENE, "--out", str(out), *COARSE, "--set", "output.interval=0.001",
-                 "--set", "numerics.end_time=0.01", "--resume", "--quiet"]) == 0
-    assert json.loads((out / "summary.json").read_text())["status"] == "completed"
+    monkeypatch.setattr(stepping.Stepper, "step", original)
+    assert main(["run", SCENE, "--out", str(out), *args, "--resume"]) == 0
+    a, b = read_pvd(whole / "particles.pvd"), read_pvd(out / "particles.pvd")
+    assert [t for t, _ in a] == [t for t, _ in b]
+    for (_, na), (_, nb) in zip(a, b):
+        ma, mb = pv.read(whole / na), pv.read(out / nb)
+        assert np.array_equal(ma.points, mb.points)
+        assert np.array_equal(ma.point_data["pressure"], mb.point_data["pressure"])
+
+
+def test_an_error_while_writing_a_step_outputs_is_reported_as_such(tmp_path, monkeypatch):
+    # a frame that cannot be written (a full disk): the summary says so, the frames
+    # written before it stay readable, and no checkpoint of the half-written step is made
+    import sph.output as output
+    from sph.output import load_checkpoint
+    from sph.simulation import RunFailed
+
+    original = output.FrameWriter.write
+
+    def write(self, time, positions, point_data=None):
+        if len(self.frames) == 3:
+            raise OSError(28, "No space left on device")
+        return original(self, time, positions, point_data)
+
+    monkeypatch.setattr(output.FrameWriter, "write", write)
+    out = tmp_path / "run"
+    with pytest.raises(RunFailed, match="No space") as raised:
+        main(["run", SCENE, "--out", str(out), *COARSE, "--set", "output.interval=0.001", "--quiet"])
+    assert isinstance(raised.value.__cause__, OSError)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "failed: OSError" and "writing the outputs of step" in summary["message"]
+    frames = read_pvd(out / "particles.pvd")
+    assert len(frames) == 3
+    for _, name in frames:
+        pv.read(out / name)
+    assert load_checkpoint(out) is None  # none was due yet, and none of the half-written step
 
 
 def _split_run_repeats_whole_run(scene, args, steps, tmp_path):
