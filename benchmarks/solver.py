@@ -312,6 +312,12 @@ def main():
     if args.child:
         _child_main(args)
         return
+    import sph
+
+    here = Path(sph.__file__).resolve().parent
+    if here != ROOT / "sph" and not args.versions:  # e.g. a copied tree timing the installed sph
+        print(f"note: timing the sph in {here}, not {ROOT / 'sph'} beside this script "
+              f"(PYTHONPATH={ROOT} times that one)", file=sys.stderr)
     if args.versions:
         versions(args.scene, args.set, args.versions, 50 if args.steps is None else args.steps, args.warmup, args.repeats)
         return
