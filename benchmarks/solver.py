@@ -10,7 +10,7 @@ projection at C = 0.05 and 0.2; SCHEMES below): it skips --warmup steps (so that
 flow has developed and the implicit loop does its usual number of passes), then
 times --steps steps and prints particles, mean iterations per step and the time per
 iteration split into neighbours (the search, or the kept candidates of the Verlet
-list, and the dry-wall restriction), operators (B1, B2, psi, wall gradients),
+list: the walls' rows, then the wet particles'), operators (B1, B2, psi, wall gradients),
 surface detection, assembly, solve (preconditioner and BiCGSTAB/GMRES), and the
 rest (predictor, corrector, viscous and shifting terms, bookkeeping), then
 microseconds per particle and iteration and the wall-clock per simulated second.
@@ -59,7 +59,7 @@ from sph.stepping import State, Stepper, configure_threads
 
 ROOT = Path(__file__).resolve().parents[1]
 PHASES = {  # phase: the functions that do it ("module:owner.function"), looked up when timed
-    "neighbours": ["sph.neighbours:VerletList.search", "sph.geometry:restrict"],
+    "neighbours": ["sph.neighbours:VerletList.search", "sph.geometry:restrict"],  # (restrict: trees before session 8)
     "operators": ["sph.geometry:build_operators", "sph.geometry:quadratic_gradient", "sph.geometry:_kernel_arrays"],
     "surface": ["sph.geometry:free_surface", "sph.geometry:dry_walls"],
     "assembly": ["sph.pressure:assemble"],
@@ -100,7 +100,9 @@ def phase_timers():
     for name, targets in PHASES.items():
         for target in targets:
             module, attr = _owner(target)
-            f = getattr(module, attr)
+            f = getattr(module, attr, None)
+            if f is None:  # not in this tree (--versions of another)
+                continue
             saved.append((module, attr, f))
             setattr(module, attr, wrap(name, f))
     try:

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .kernel import _kernel_arrays, kernel_code
-from .neighbours import Neighbours, find_neighbours, restrict
+from .neighbours import Neighbours, find_neighbours
 from .operators import Operators, build_operators, quadratic_gradient
 from .particles import WALL
 from .surface import SurfaceThresholds, dry_walls, free_surface
@@ -55,15 +55,14 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
     """
     kcode = kernel_code(params.kernel)
     is_wall = kind == WALL
-    if frozen is None:
-        nb_all = search(positions, params.h)
-        w_all, _ = _kernel_arrays(nb_all.r, params.h, kcode)
-        dry, contact = dry_walls(nb_all, volumes, w_all, is_wall, normals, params.thresholds, params.h,
+    if frozen is None:  # the walls' rows first (criterion (d) needs only them), then the wet particles
+        nb_walls = search(positions, params.h, rows=is_wall)
+        w_walls, _ = _kernel_arrays(nb_walls.r, params.h, kcode)
+        dry, contact = dry_walls(nb_walls, volumes, w_walls, is_wall, normals, params.thresholds, params.h,
                                  params.h / params.h_over_dx, params.kernel, submerged)
-        nb = restrict(nb_all, ~dry) if dry.any() else nb_all
-    else:  # the dry walls are known: search the wet particles only
+    else:  # the dry walls are known
         dry, contact = frozen.dry, frozen.contact
-        nb = search(positions, params.h, active=~dry)
+    nb = search(positions, params.h, active=~dry)
     w, dw = _kernel_arrays(nb.r, params.h, kcode)
     ops = build_operators(nb, volumes, params.scheme, params.weight, params.kernel, kernel_values=(w, dw))
     if frozen is None:

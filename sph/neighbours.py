@@ -90,13 +90,13 @@ def _sort_into_cells(pos, active, h):
 
 
 @njit(cache=True, parallel=True)
-def _count_pairs(pos, h, cell, start, order, nx, ny):
+def _count_pairs(pos, h, cell, start, order, nx, ny, rows):
     n = pos.shape[0]
     h2 = h * h
     counts = np.zeros(n, dtype=np.int64)
     for i in prange(n):
         c = cell[i]
-        if c < 0:
+        if c < 0 or not rows[i]:
             continue
         cx, cy = c % nx, c // nx
         m = 0
@@ -130,7 +130,7 @@ def _write_pair(k, j, dx, dy, d2, indices, r, e):
 
 
 @njit(cache=True, parallel=True)
-def _fill_indices(pos, h, cell, start, order, nx, ny, offsets, indices):
+def _fill_indices(pos, h, cell, start, order, nx, ny, rows, offsets, indices):
     """The j of the pairs _count_pairs counts, each row sorted by increasing j (an
     insertion as it fills: rows are short), so that the order of the sums over a row
     is independent of how it was searched."""
@@ -138,7 +138,7 @@ def _fill_indices(pos, h, cell, start, order, nx, ny, offsets, indices):
     h2 = h * h
     for i in prange(n):
         c = cell[i]
-        if c < 0:
+        if c < 0 or not rows[i]:
             continue
         cx, cy = c % nx, c // nx
         lo = k = offsets[i]
@@ -156,6 +156,17 @@ def _fill_indices(pos, h, cell, start, order, nx, ny, offsets, indices):
                             m -= 1
                         indices[m] = j
                         k += 1
+
+
+def _rows_mask(rows, active):
+    """The rows to fill: ``rows`` (a mask) among the active particles; all active ones
+    by default."""
+    if rows is None:
+        return active
+    rows = np.ascontiguousarray(rows, dtype=np.bool_)
+    if rows.shape != active.shape:
+        raise ValueError(f"rows: expected a mask of shape {active.shape}, got {rows.shape}")
+    return rows & active
 
 
 def _checked(positions, h, active):
@@ -176,26 +187,28 @@ def _checked(positions, h, active):
     return pos, float(h), active
 
 
-def find_pairs(positions, h, active=None):
+def find_pairs(positions, h, active=None, rows=None):
     """(offsets, indices) of the pairs find_neighbours finds, without r_ij and e_ij
     (the candidates of a VerletList)."""
     pos, h, active = _checked(positions, h, active)
+    rows = _rows_mask(rows, active)
     cell, start, order, nx, ny = _sort_into_cells(pos, active, h)
-    counts = _count_pairs(pos, h, cell, start, order, nx, ny)
+    counts = _count_pairs(pos, h, cell, start, order, nx, ny, rows)
     offsets = np.zeros(pos.shape[0] + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])
     indices = np.empty(int(offsets[-1]), dtype=np.int64)
-    _fill_indices(pos, h, cell, start, order, nx, ny, offsets, indices)
+    _fill_indices(pos, h, cell, start, order, nx, ny, rows, offsets, indices)
     return offsets, indices
 
 
-def find_neighbours(positions, h, active=None):
+def find_neighbours(positions, h, active=None, rows=None):
     """All pairs (i, j), j != i, with r_ij < h, as :class:`Neighbours`.
 
     positions: (N, 2) float64; h > 0; active: optional (N,) bool mask, inactive
-    particles neither have nor are neighbours.
+    particles neither have nor are neighbours; rows: optional (N,) bool mask, only
+    these rows are filled (the others empty), with all their active neighbours.
     """
-    offsets, indices = find_pairs(positions, h, active)
+    offsets, indices = find_pairs(positions, h, active, rows)
     m = indices.shape[0]
     r = np.empty(m, dtype=np.float64)
     e = np.empty((m, 2), dtype=np.float64)
@@ -216,13 +229,13 @@ def _pair_geometry(offsets, indices, pos, r, e):
 
 
 @njit(cache=True, parallel=True)
-def _count_within(offsets, indices, pos, h, active):
-    """Per row of a candidate list: its active pairs closer than h at ``pos``."""
+def _count_within(offsets, indices, pos, h, active, rows):
+    """Per row in ``rows`` of a candidate list: its active pairs closer than h at ``pos``."""
     n = offsets.shape[0] - 1
     h2 = h * h
     counts = np.zeros(n, dtype=np.int64)
     for i in prange(n):
-        if not active[i]:
+        if not rows[i]:
             continue
         m = 0
         for k in range(offsets[i], offsets[i + 1]):
@@ -236,12 +249,12 @@ def _count_within(offsets, indices, pos, h, active):
 
 
 @njit(cache=True, parallel=True)
-def _fill_within(offsets, indices, pos, h, active, new_offsets, new_indices, r, e):
+def _fill_within(offsets, indices, pos, h, active, rows, new_offsets, new_indices, r, e):
     """The pairs _count_within counts, in the candidates' order (r_ij, e_ij: _write_pair)."""
     n = offsets.shape[0] - 1
     h2 = h * h
     for i in prange(n):
-        if not active[i]:
+        if not rows[i]:
             continue
         m = new_offsets[i]
         for k in range(offsets[i], offsets[i + 1]):
@@ -255,8 +268,8 @@ def _fill_within(offsets, indices, pos, h, active, new_offsets, new_indices, r, 
 
 
 class VerletList:
-    """Neighbour lists with a skin: ``search(positions, h, active)`` gives what
-    find_neighbours(positions, h, active) gives, pair for pair, from the candidate
+    """Neighbour lists with a skin: ``search(positions, h, active, rows)`` gives what
+    find_neighbours(positions, h, active, rows) gives, pair for pair, from the candidate
     pairs within h + skin of the positions of its last real search. A pair closer
     than h now was closer than h + skin then while no particle has moved more than
     skin/2, so the candidates are searched again only when one has (or when h, the
@@ -284,9 +297,9 @@ class VerletList:
         moved2 = np.max(np.einsum("ij,ij->i", d, d), initial=0.0)
         return moved2 <= (0.5 * self.skin * (1.0 - self.MARGIN)) ** 2
 
-    def search(self, positions, h, active=None):
+    def search(self, positions, h, active=None, rows=None):
         if self.skin == 0.0:
-            return find_neighbours(positions, h, active)
+            return find_neighbours(positions, h, active, rows)
         if not (np.isfinite(h) and h > 0):
             raise ValueError(f"h: must be a positive number, got {h!r}")
         pos = np.ascontiguousarray(positions, dtype=np.float64)
@@ -301,15 +314,16 @@ class VerletList:
         active = np.ones(n, dtype=np.bool_) if active is None else np.ascontiguousarray(active, dtype=np.bool_)
         if active.shape != (n,):
             raise ValueError(f"active: expected shape ({n},), got {active.shape}")
+        rows = _rows_mask(rows, active)
         c_offsets, c_indices = self.candidates
-        counts = _count_within(c_offsets, c_indices, pos, float(h), active)
+        counts = _count_within(c_offsets, c_indices, pos, float(h), active, rows)
         offsets = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(counts, out=offsets[1:])
         m = int(offsets[-1])
         indices = np.empty(m, dtype=np.int64)
         r = np.empty(m)
         e = np.empty((m, 2))
-        _fill_within(c_offsets, c_indices, pos, float(h), active, offsets, indices, r, e)
+        _fill_within(c_offsets, c_indices, pos, float(h), active, rows, offsets, indices, r, e)
         return Neighbours(offsets, indices, r, e, float(h))
 
 
@@ -338,33 +352,3 @@ def count_in(offsets, indices, mask, rows=None):
         raise ValueError(f"rows: expected a mask of shape ({n},), got {rows.shape}")
     return _count_in(offsets, indices, mask, rows)
 
-
-@njit(cache=True, parallel=True)
-def _copy_kept(offsets, indices, r, e, active, new_offsets, new_indices, new_r, new_e):
-    n = offsets.shape[0] - 1
-    for i in prange(n):
-        if not active[i]:
-            continue
-        m = new_offsets[i]
-        for k in range(offsets[i], offsets[i + 1]):
-            if active[indices[k]]:
-                new_indices[m] = indices[k]
-                new_r[m] = r[k]
-                new_e[m, 0] = e[k, 0]
-                new_e[m, 1] = e[k, 1]
-                m += 1
-
-
-def restrict(nb, active):
-    """The neighbour lists with the particles outside ``active`` taken out
-    (same result as ``find_neighbours(positions, h, active)``, without a search)."""
-    active = np.ascontiguousarray(active, dtype=np.bool_)
-    counts = count_in(nb.offsets, nb.indices, active, active)
-    offsets = np.zeros(nb.n + 1, dtype=np.int64)
-    np.cumsum(counts, out=offsets[1:])
-    m = int(offsets[-1])
-    indices = np.empty(m, dtype=np.int64)
-    r = np.empty(m)
-    e = np.empty((m, 2))
-    _copy_kept(nb.offsets, nb.indices, nb.r, nb.e, active, offsets, indices, r, e)
-    return Neighbours(offsets, indices, r, e, nb.h)

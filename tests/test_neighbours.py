@@ -212,14 +212,22 @@ def test_restricted_counts_and_moments_are_the_full_ones_in_their_rows():
         kernel_moments(nb.offsets, nb.indices, w, nb.e, vol, 3.0, rows[:-1])
 
 
-def test_restricting_the_lists_is_searching_the_active_particles():
-    """restrict(nb, active) takes the inactive particles out without a search: the
-    same arrays, bit for bit, as find_neighbours(positions, h, active)."""
-    from sph.neighbours import restrict
-
+@pytest.mark.parametrize("skin", [0.0, 0.03])
+def test_a_search_of_some_rows_gives_those_rows_of_the_whole_search(skin):
+    """rows: only those rows are filled, each with all its active neighbours, the same
+    pairs bit for bit as the search of every row (the wall rows for criterion (d));
+    the other rows are empty; with a VerletList the same as without."""
     rng = np.random.default_rng(11)
     pos = rng.uniform(0.0, 1.0, (600, 2))
     active = rng.uniform(size=600) > 0.25
-    a, b = restrict(find_neighbours(pos, 0.1), active), find_neighbours(pos, 0.1, active)
-    for name in ("offsets", "indices", "r", "e"):
-        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    rows = rng.uniform(size=600) > 0.7
+    search = VerletList(skin).search
+    whole, part = find_neighbours(pos, 0.1, active), search(pos, 0.1, active=active, rows=rows)
+    kept = rows & active
+    assert np.array_equal(part.counts()[~kept], np.zeros((~kept).sum(), dtype=np.int64))
+    for i in np.nonzero(kept)[0]:
+        a, b = slice(whole.offsets[i], whole.offsets[i + 1]), slice(part.offsets[i], part.offsets[i + 1])
+        assert np.array_equal(whole.indices[a], part.indices[b])
+        assert np.array_equal(whole.r[a], part.r[b]) and np.array_equal(whole.e[a], part.e[b])
+    with pytest.raises(ValueError, match="rows"):
+        search(pos, 0.1, rows=rows[:-1])
