@@ -51,7 +51,8 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
     a flag flipping between iterations cannot stop the loop from converging.
     submerged: per wall particle, its fluid neighbours in a tank full of still
     water (sph.surface.submerged_counts), the reference of the contact-line test.
-    search: the neighbour search, find_neighbours or a VerletList's search (same lists).
+    search: the neighbour search, find_neighbours or a VerletList's search (same lists;
+    called with ``rows=`` for the walls' rows and with ``active=`` for the wet particles).
     """
     kcode = kernel_code(params.kernel)
     is_wall = kind == WALL

@@ -229,5 +229,14 @@ def test_a_search_of_some_rows_gives_those_rows_of_the_whole_search(skin):
         a, b = slice(whole.offsets[i], whole.offsets[i + 1]), slice(part.offsets[i], part.offsets[i + 1])
         assert np.array_equal(whole.indices[a], part.indices[b])
         assert np.array_equal(whole.r[a], part.r[b]) and np.array_equal(whole.e[a], part.e[b])
+    # as a geometry calls it (every particle active), after the particles moved within
+    # the skin (a Verlet list's kept candidates at new positions)
+    moved = pos + 0.004 * rng.uniform(-1, 1, pos.shape)
+    whole, part = find_neighbours(moved, 0.1), search(moved, 0.1, rows=rows)
+    for i in range(600):
+        a, b = slice(whole.offsets[i], whole.offsets[i + 1]), slice(part.offsets[i], part.offsets[i + 1])
+        assert np.array_equal(part.indices[b], whole.indices[a] if rows[i] else whole.indices[:0])
+        assert np.array_equal(part.r[b], whole.r[a] if rows[i] else whole.r[:0])
+    assert search.__self__.searches == (1 if skin else 0)  # the kept candidates served both
     with pytest.raises(ValueError, match="rows"):
         search(pos, 0.1, rows=rows[:-1])
