@@ -273,6 +273,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                 checkpoint_now()
                 last_checkpoint = time.perf_counter()
             progress.show(state, rep.iterations)
+            phase = "step"  # this step's outputs are complete
         if state.time < end * (1 - 1e-12):
             status = "stopped"
             message = f"stopped after {steps_this_call} steps (--steps)"
@@ -287,11 +288,12 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         status, message = f"failed: {type(exc).__name__}", f"{type(exc).__name__} {where}: {exc}"
     stats.wall_clock = time.perf_counter() - wall0
     try:
-        # a last frame and a checkpoint of the last whole step; after a failure in a
-        # step's outputs the last checkpoint written stands (this step's are incomplete)
-        if failure is None or phase == "step":
-            if not frames.frames or frames.frames[-1][0] < state.time:
-                frames.write(state.time, state.positions, frame_data(stepper, state, *last))
+        # a last frame (not after a failure in writing the outputs) and a checkpoint of
+        # the last step whose outputs are complete: after an error or an interrupt
+        # while a step's outputs were written, the last checkpoint written stands
+        if (failure is None or phase == "step") and (not frames.frames or frames.frames[-1][0] < state.time):
+            frames.write(state.time, state.positions, frame_data(stepper, state, *last))
+        if phase == "step":
             checkpoint_now()
         result = summary(status, message)
         write_summary(out, result)

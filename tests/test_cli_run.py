@@ -159,6 +159,34 @@ def test_an_error_while_writing_a_step_outputs_is_reported_as_such(tmp_path, mon
     assert load_checkpoint(out) is None  # none was due yet, and none of the half-written step
 
 
+def test_an_interrupt_while_writing_a_step_outputs_leaves_no_checkpoint_of_it(tmp_path, monkeypatch):
+    # Ctrl-C inside a frame write: the run stops as interrupted, with a last frame of
+    # its state, but no checkpoint of the step whose outputs were cut short (its resume
+    # would skip the frame that was being written)
+    import sph.output as output
+    from sph.output import load_checkpoint
+
+    original = output.FrameWriter.write
+    calls = [0]
+
+    def write(self, time, positions, point_data=None):
+        calls[0] += 1
+        if calls[0] == 3:
+            raise KeyboardInterrupt
+        return original(self, time, positions, point_data)
+
+    monkeypatch.setattr(output.FrameWriter, "write", write)
+    out = tmp_path / "run"
+    assert main(["run", SCENE, "--out", str(out), *COARSE, "--set", "output.interval=0.001", "--quiet"]) == 130
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    frames = read_pvd(out / "particles.pvd")
+    assert frames[-1][0] == pytest.approx(summary["final_time"])
+    for _, name in frames:
+        pv.read(out / name)
+    assert load_checkpoint(out) is None
+
+
 def _split_run_repeats_whole_run(scene, args, steps, tmp_path):
     """A run stopped after ``steps`` steps and resumed writes the frames (positions and
     pressure, bit for bit) of the run done in one go."""
