@@ -4,6 +4,8 @@
                                               [--warmup 1200] [--steps 200] --out systems.npz
     python benchmarks/solve_replay.py replay systems.npz [--policy "label: key=value ..." ...]
                                              [--repeats 3]
+    python benchmarks/solve_replay.py factor systems.npz [--index 0] [--preconditioner lu ilu ...]
+                                             [--repeats 3]
 
 capture: runs the scene (sph.stepping.Stepper, shifting as `sph run` does) for
 --warmup steps, then records every call of sph.pressure.solve_system of the next
@@ -19,6 +21,11 @@ the reuse dict keeps the fresh factor the failed solve built, as in a run) and t
 largest difference of the solutions from the first policy's, relative to max|x|. The
 captured sequence is fixed: a policy's solutions are not fed back into the flow,
 so this measures the solve alone, on the systems one run met.
+
+factor: one captured system (--index), one fresh preconditioner of each kind: the
+median build time, the fill (nonzeros of L + U over those of A, for the SuperLU
+factors), the median time of one application (timed over 20), and the applications BiCGSTAB takes
+from the captured first guess to the captured tolerance.
 
 Policy keys (unset keys keep the solver's defaults):
     preconditioner=K   the kind instead of the captured one (sph.pressure.PRECONDITIONERS)
@@ -214,6 +221,35 @@ def replay(args):
               f"{builds / m:.3f} | {failures} | {diff:.1e} |")
 
 
+def factor(args):
+    systems, _, _ = load_systems(args.systems)
+    if not 0 <= args.index < len(systems):
+        raise SystemExit(f"--index: {args.index} is not one of the {len(systems)} captured systems (0-{len(systems) - 1})")
+    A, b, x0, rtol, _ = systems[args.index]
+    print(f"\nsystem {args.index} of {args.systems}: {A.shape[0]} rows, {A.nnz} nonzeros; medians of {args.repeats}\n")
+    print("| preconditioner | build [ms] | nonzeros of L + U / of A | application [ms] | applications |")
+    print("|---|---|---|---|---|")
+    for kind in args.preconditioner:
+        if kind not in pressure.PRECONDITIONERS:
+            raise SystemExit(f"--preconditioner: {kind!r} is not one of {', '.join(pressure.PRECONDITIONERS)}")
+        builds, applications = [], []
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            M = pressure._preconditioner(A, kind)
+            builds.append(time.perf_counter() - t0)
+            if M is not None:  # 20 applications after a first one (warm caches)
+                M.matvec(b)
+                t0 = time.perf_counter()
+                for _ in range(20):
+                    M.matvec(b)
+                applications.append((time.perf_counter() - t0) / 20)
+        f = getattr(M, "factor", None)
+        fill = (f.L.nnz + f.U.nnz) / A.nnz if f is not None else float("nan")
+        _, count, _ = pressure._krylov(A, b, x0, M, rtol, 500)
+        apply_ms = 1e3 * float(np.median(applications)) if applications else float("nan")
+        print(f"| {kind} | {1e3 * float(np.median(builds)):.1f} | {fill:.2f} | {apply_ms:.3f} | {count} |", flush=True)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -227,8 +263,13 @@ def main(argv=None):
     r.add_argument("systems")
     r.add_argument("--policy", action="append", help='"label: key=value ..." (keys: see the module docstring)')
     r.add_argument("--repeats", type=int, default=3)
+    f = sub.add_parser("factor")
+    f.add_argument("systems")
+    f.add_argument("--index", type=int, default=0)
+    f.add_argument("--preconditioner", nargs="+", default=["ilu", "lu"])
+    f.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args(argv)
-    capture(args) if args.command == "capture" else replay(args)
+    {"capture": capture, "replay": replay, "factor": factor}[args.command](args)
 
 
 if __name__ == "__main__":

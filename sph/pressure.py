@@ -222,12 +222,20 @@ def corrected(M, A, rows):
     return spla.LinearOperator(A.shape, apply, dtype=np.float64)
 
 
+def _factor_operator(f):
+    """A SuperLU factor as a preconditioner, the factor kept as ``.factor`` (its fill
+    for benchmarks/solve_replay.py)."""
+    op = spla.LinearOperator(f.shape, f.solve, dtype=np.float64)  # (no dtype: SciPy probes with a solve)
+    op.factor = f
+    return op
+
+
 def _preconditioner(A, kind):
     if kind == "ilu":
         # minimum degree on A^T + A: 2-3 times cheaper to factor than COLAMD here, and
         # a better preconditioner (benchmarks/pressure.py)
         ilu = spla.spilu(A.tocsc(), drop_tol=1e-4, fill_factor=10, permc_spec="MMD_AT_PLUS_A")
-        return spla.LinearOperator(A.shape, ilu.solve, dtype=np.float64)  # (no dtype: SciPy probes with a solve)
+        return _factor_operator(ilu)
     if kind == "lu":
         # the complete factor, in SuperLU's symmetric mode: the minimum-degree order of
         # A^T + A on rows and columns alike, a row exchange only where the diagonal is
@@ -244,7 +252,7 @@ def _preconditioner(A, kind):
                           f"build is an ILU (set numerics.preconditioner = \"ilu\" for such domains)",
                           RuntimeWarning, stacklevel=2)
             return _preconditioner(A, "ilu")
-        return spla.LinearOperator(A.shape, lu.solve, dtype=np.float64)
+        return _factor_operator(lu)
     if kind == "amg":
         import pyamg
 

@@ -48,6 +48,21 @@ def test_capture_then_replay_policies_on_the_same_systems(tmp_path, capsys):
                               for line in capsys.readouterr().out.splitlines() if line.startswith("| "))}
     assert 1.0 <= float(rows["lu"][3]) < float(rows["ilu"][3])
     assert 0.0 < float(rows["lu"][6]) < 1e-6
+    # one system, one fresh factor of each kind: the complete one solves it in one
+    # application and holds more nonzeros than the incomplete one
+    capsys.readouterr()
+    bench.main(["factor", str(out), "--index", "2", "--repeats", "1", "--preconditioner", "ilu", "lu"])
+    rows = {r[0]: r for r in ([c.strip() for c in line.strip("|").split("|")]
+                              for line in capsys.readouterr().out.splitlines() if line.startswith("| "))}
+    assert int(rows["lu"][4]) == 1 and int(rows["ilu"][4]) >= 1
+    assert float(rows["lu"][2]) >= float(rows["ilu"][2]) >= 1.0
+    for bad in (["--index", "4"], ["--preconditioner", "cholesky"]):
+        try:
+            bench.main(["factor", str(out), *bad])
+        except SystemExit as e:
+            assert bad[0] in str(e), str(e)
+        else:
+            raise AssertionError(f"factor {bad} was accepted")
     for bad, words in (("nothing=1", ("nothing=1", "rebuild")), ("rebuild=x", ("rebuild", "int")),
                        ("permc=RANDOM", ("permc", "COLAMD")), ("preconditioner=cholesky", ("preconditioner", "lu"))):
         try:
