@@ -33,7 +33,7 @@ Policy keys (unset keys keep the solver's defaults):
     drop_tol=X         spilu drop tolerance (default 1e-4; these three for "ilu" only)
     fill_factor=X      spilu fill factor (default 10)
     permc=NAME         spilu column ordering (default MMD_AT_PLUS_A)
-    correct=0|1        numerics.correct_changed_rows
+    correct=0|1        numerics.correct_changed_rows (default 1, as the solver's)
     changed_max=N      sph.pressure.CHANGED_ROWS_MAX
     changed_tol=X      sph.pressure.CHANGED_ROW_TOLERANCE
     rtol=X             the relative tolerance instead of the captured one
@@ -109,7 +109,7 @@ def capture(args):
     original = pressure.solve_system
 
     def recording(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, reuse=None,
-                  correct_changed_rows=False):
+                  correct_changed_rows=True):
         A = A.tocsr()
         systems.append((A.indptr.copy(), A.indices.copy(), A.data.copy(), np.array(b),
                         None if x0 is None else np.array(x0), rtol, preconditioner))
@@ -183,7 +183,7 @@ def replay_once(systems, settings):
             before = reuse.get("builds", 0)
             try:
                 x, info = pressure.solve_system(A, b, x0, kind, rtol, reuse=reuse,
-                                                correct_changed_rows=bool(settings.get("correct", 0)))
+                                                correct_changed_rows=bool(settings.get("correct", 1)))
                 apps += info.iterations
             except pressure.PressureSolveError:
                 failures += 1

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from numba import njit, prange
+from numba import get_num_threads, njit, prange
 
 from .particles import FLUID
 
@@ -154,39 +154,66 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
 REBUILD_APPLICATIONS = 40
 
 
-# numerics.correct_changed_rows (opt-in, experimental): a kept preconditioner is
-# corrected, solve by solve, on the rows of the matrix that changed most since it was
-# built: a factor one step old needs 17-20 applications where a fresh one needs 5,
-# and the change is concentrated in a few rows (docs/performance.md, session 6: 5%
-# cheaper explicit runs, but 2 of 6 Zhou ensemble runs failed with it, none without)
+# numerics.correct_changed_rows (the default since session 9): a kept preconditioner
+# is corrected, solve by solve, on the rows of the matrix that changed most since it
+# was built. On the explicit Zhou impact a complete factor one step old needs 23
+# applications where a fresh one needs 1; the change is concentrated in a few rows,
+# and corrected on them it needs 8 (docs/performance.md, sessions 6 and 9)
 CHANGED_ROW_TOLERANCE = 0.05  # a row whose 2-norm changed by more than this fraction
-CHANGED_ROWS_MAX = 200  # at most this many rows (the largest changes)
+CHANGED_ROWS_MAX = 400  # at most this many rows (the largest changes; 400 against 200: -15% per solve with the LU, session 9)
 
 
-@njit(cache=True)
-def _row_changes(indptr0, indices0, data0, indptr, indices, data):
-    """Per row: ||(A - A0)_i||^2 and ||A_i||^2 (CSR arrays, any column order,
-    duplicate entries summed), through one scatter row."""
+@njit(cache=True, inline="always")
+def _ordered(indptr, indices, i):
+    """Whether row i is the assembly's kind: a first column, then increasing ones
+    other than it (no column twice)."""
+    a, b = indptr[i], indptr[i + 1]
+    for k in range(a + 1, b):
+        if indices[k] == indices[a] or (k > a + 1 and indices[k] <= indices[k - 1]):
+            return False
+    return True
+
+
+@njit(cache=True, parallel=True)
+def _row_changes(indptr0, indices0, data0, indptr, indices, data, blocks=1):
+    """Per row: ||(A - A0)_i||^2 and ||A_i||^2 (CSR arrays, float64 data, any column order,
+    duplicate entries summed), the sums over A's columns in its order, then over
+    A0's columns not in A. A row with A0's columns in the same order, no column
+    twice (the assembly's rows: :func:`_ordered`) is two streams; any other row goes
+    through a scatter row (one per block of rows; ``blocks``: the threads)."""
     n = indptr.shape[0] - 1
-    work = np.zeros(n)
     change = np.zeros(n)
     size = np.zeros(n)
-    for i in range(n):
-        for k in range(indptr[i], indptr[i + 1]):
-            work[indices[k]] += data[k]
-        for k in range(indptr[i], indptr[i + 1]):
-            size[i] += work[indices[k]] ** 2
-            work[indices[k]] = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            work[indices[k]] += data[k]
-        for k in range(indptr0[i], indptr0[i + 1]):
-            work[indices0[k]] -= data0[k]
-        for k in range(indptr[i], indptr[i + 1]):
-            change[i] += work[indices[k]] ** 2
-            work[indices[k]] = 0.0
-        for k in range(indptr0[i], indptr0[i + 1]):
-            change[i] += work[indices0[k]] ** 2
-            work[indices0[k]] = 0.0
+    blocks = max(min(blocks, n), 1)
+    for t in prange(blocks):
+        work = np.zeros(n)
+        for i in range(t * n // blocks, (t + 1) * n // blocks):
+            a, b, a0, b0 = indptr[i], indptr[i + 1], indptr0[i], indptr0[i + 1]
+            same = b - a == b0 - a0
+            for q in range(b - a):
+                if not same:
+                    break
+                same = indices[a + q] == indices0[a0 + q]
+            if same and _ordered(indptr, indices, i):
+                for k in range(b - a):
+                    size[i] += data[a + k] ** 2
+                    change[i] += (data[a + k] - data0[a0 + k]) ** 2
+                continue
+            for k in range(a, b):
+                work[indices[k]] += data[k]
+            for k in range(a, b):
+                size[i] += work[indices[k]] ** 2
+                work[indices[k]] = 0.0
+            for k in range(a, b):
+                work[indices[k]] += data[k]
+            for k in range(a0, b0):
+                work[indices0[k]] -= data0[k]
+            for k in range(a, b):
+                change[i] += work[indices[k]] ** 2
+                work[indices[k]] = 0.0
+            for k in range(a0, b0):
+                change[i] += work[indices0[k]] ** 2
+                work[indices0[k]] = 0.0
     return change, size
 
 
@@ -194,7 +221,8 @@ def changed_rows(A0, A, tolerance=CHANGED_ROW_TOLERANCE, most=CHANGED_ROWS_MAX):
     """Indices (sorted) of the rows of A that differ from A0 by more than
     ``tolerance`` of their norm; the ``most`` largest changes if there are more."""
     A0, A = A0.tocsr(), A.tocsr()
-    change, size = _row_changes(A0.indptr, A0.indices, A0.data, A.indptr, A.indices, A.data)
+    change, size = _row_changes(A0.indptr, A0.indices, A0.data.astype(np.float64, copy=False), A.indptr, A.indices,
+                                A.data.astype(np.float64, copy=False), get_num_threads())
     rel = np.sqrt(change) / np.maximum(np.sqrt(size), np.finfo(float).tiny)
     rows = np.flatnonzero(rel > tolerance)
     if rows.size > most:
@@ -293,7 +321,7 @@ def _krylov(A, b, x0, M, rtol, maxiter):
 
 
 def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, reuse=None,
-                 correct_changed_rows=False):
+                 correct_changed_rows=True):
     """Solve A x = b with BiCGSTAB (GMRES where it falls short) or a direct solve;
     returns x and SolveInfo (its ``iterations``: preconditioner applications).
 
@@ -395,7 +423,7 @@ def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt):
 
 
 def solve_pressure(geom, kind, normals, rhs, known_p=None, x0=None, preconditioner="lu",
-                   rtol=1e-10, surface_distance=None, reuse=None, correct_changed_rows=False):
+                   rtol=1e-10, surface_distance=None, reuse=None, correct_changed_rows=True):
     """Pressure at every particle: unknowns from the solve, the rest from ``known_p`` (or 0).
     reuse: see solve_system; with it the system is a full one (:func:`assemble`), so
     one dict serves a whole run."""

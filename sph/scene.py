@@ -64,10 +64,11 @@ Scene file layout and defaults (``required`` keys have no default)::
     solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
                                         # (Krylov); 1e-6 is 9-32% faster per step, but the
                                         # Zhou wall pressure after the impact was noisier
-    correct_changed_rows = false        # experimental: a kept factor corrected on the rows that
-                                        # changed most since its build (sph.pressure.corrected;
-                                        # measured with the ILU: explicit Zhou 5% faster, but 2
-                                        # of 6 Zhou ensemble runs failed with it: docs/performance.md)
+    correct_changed_rows = true         # a kept factor corrected, solve by solve, on the rows
+                                        # that changed most since its build (sph.pressure.corrected;
+                                        # results within the solver tolerance): explicit Zhou
+                                        # runs 16-22% faster, Anderson's the same; false: the
+                                        # kept factor alone (docs/performance.md, session 9)
     shift_geometry = "new"              # the geometry the particle shift uses: "new" (at the
                                         # step's new positions: one more geometry per step) |
                                         # "pass" (the step's first pass's, one step old: the
@@ -360,7 +361,7 @@ class Numerics:
     viscous_step: str = "explicit"
     neighbour_skin: float = 0.5
     solver_tolerance: float = 1.0e-10
-    correct_changed_rows: bool = False
+    correct_changed_rows: bool = True
     shift_geometry: str = "new"
 
     @property
@@ -780,7 +781,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
     neighbour_skin = t.number("neighbour_skin", 0.5, lo=0.0, hi=5.0)
     solver_tolerance = t.number("solver_tolerance", 1.0e-10, lo=0.0, hi=1.0e-3, lo_open=True)
-    correct_changed_rows = t.boolean("correct_changed_rows", False)
+    correct_changed_rows = t.boolean("correct_changed_rows", True)
     shift_geometry = t.choice("shift_geometry", SHIFT_GEOMETRIES, "new")
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,

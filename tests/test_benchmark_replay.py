@@ -30,9 +30,9 @@ def test_capture_then_replay_policies_on_the_same_systems(tmp_path, capsys):
     assert float(rows["again"][6]) == 0.0 and int(rows["again"][5]) == 0
     assert 0.0 < float(rows["loose"][6]) < 1e-2
     # the changed-row selection reaches the solve: no rows (changed_tol above any change)
-    # is the kept factor alone, the default selection corrects it
+    # is the kept factor alone (correct=0), every row corrects it
     capsys.readouterr()
-    bench.main(["replay", str(out), "--repeats", "1", "--policy", "plain:", "--policy", "none: correct=1 changed_tol=1e9",
+    bench.main(["replay", str(out), "--repeats", "1", "--policy", "plain: correct=0", "--policy", "none: correct=1 changed_tol=1e9",
                 "--policy", "rows: correct=1 changed_tol=0 changed_max=100000"])
     rows = {r[0]: r for r in ([c.strip() for c in line.strip("|").split("|")]
                               for line in capsys.readouterr().out.splitlines() if line.startswith("| "))}

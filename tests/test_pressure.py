@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from numba import njit
 from pressure_cases import RHO, G, dam_break_error, first_step
 
 from fem_reference.poisson import dam_break_reference
@@ -226,11 +227,16 @@ def test_a_preconditioner_kept_from_an_earlier_geometry_still_solves_to_toleranc
     p_kept, info = solve_pressure(geom2, ps.kind, ps.normals, rhs2, preconditioner=kind, reuse=reuse)
     assert reuse["builds"] == 1 and info.residual <= 1e-8 and info.iterations > 1  # the acceptance bound
     np.testing.assert_allclose(p_kept, p_direct, atol=1e-7 * np.abs(p_direct).max())
-    # a preconditioner of an unrelated matrix is replaced, not trusted
+    # a preconditioner of an unrelated matrix is replaced, not trusted (corrected on the
+    # rows that changed, the default, it may still reach the tolerance: then it stays)
     A, b, _ = assemble(geom2, ps.kind, ps.normals, rhs2, full=True)
-    reuse.update(M=spla.LinearOperator(A.shape, lambda v: -v), fresh_iterations=2, stale=False)
-    _, info = solve_system(A, b, preconditioner=kind, reuse=reuse)
-    assert reuse["builds"] == 2 and info.residual <= 1e-8
+    wrong = spla.LinearOperator(A.shape, lambda v: -v)
+    x_direct = spla.spsolve(A.tocsc(), b)
+    for correct in (True, False):
+        reuse.update(M=wrong, fresh_iterations=2, stale=False, builds=1)
+        x, info = solve_system(A, b, preconditioner=kind, reuse=reuse, correct_changed_rows=correct)
+        assert info.residual <= 1e-8 and reuse["builds"] in ((1, 2) if correct else (2,)), (correct, reuse["builds"])
+        np.testing.assert_allclose(x, x_direct, atol=1e-6 * np.abs(x_direct).max())
 
 
 def test_krylov_falls_back_to_gmres_where_bicgstab_breaks_down():
@@ -282,10 +288,12 @@ def test_the_rebuild_count_survives_a_checkpoint():
     assert restore_reuse(old)["excess"] == 0
 
 
+@pytest.mark.parametrize("correct", [True, False])
 @pytest.mark.parametrize("kind", ["ilu", "lu"])
-def test_a_restored_preconditioner_is_the_kept_one(kind):
+def test_a_restored_preconditioner_is_the_kept_one(kind, correct):
     # a checkpoint keeps the matrix the factor was built from: the restored factor
-    # gives the kept one's solve of another system bit for bit (a resume repeats the run)
+    # gives the kept one's solve of another system bit for bit (a resume repeats the
+    # run), corrected on the changed rows (the default) or not
     from sph.pressure import restore_reuse, reuse_state
 
     n = 200
@@ -295,20 +303,119 @@ def test_a_restored_preconditioner_is_the_kept_one(kind):
     kept = {}
     solve_system(A0, b, preconditioner=kind, reuse=kept)
     restored = restore_reuse(reuse_state(kept))
-    x_kept, info_kept = solve_system(A1, b, preconditioner=kind, reuse=kept)
-    x_restored, info_restored = solve_system(A1, b, preconditioner=kind, reuse=restored)
+    x_kept, info_kept = solve_system(A1, b, preconditioner=kind, reuse=kept, correct_changed_rows=correct)
+    x_restored, info_restored = solve_system(A1, b, preconditioner=kind, reuse=restored, correct_changed_rows=correct)
     assert kept["builds"] == restored["builds"] == 1 and restored["kind"] == kind
     assert np.array_equal(x_kept, x_restored) and info_kept.iterations == info_restored.iterations > 1
 
 
-def test_a_kept_factor_corrected_on_the_changed_rows_needs_fewer_applications():
+@njit
+def _row_changes_by_scatter(indptr0, indices0, data0, indptr, indices, data):
+    """||(A - A0)_i||^2 and ||A_i||^2 row by row through one scatter row, summed in
+    the order _row_changes documents (A's entries in its order, then A0's columns
+    not in A): the serial form _row_changes had before session 9, which it must equal
+    bit for bit (numba's x ** 2 is not always Python's, so this is compiled too)."""
+    n = indptr.shape[0] - 1
+    work, change, size = np.zeros(n), np.zeros(n), np.zeros(n)
+    for i in range(n):
+        for k in range(indptr[i], indptr[i + 1]):
+            work[indices[k]] += data[k]
+        for k in range(indptr[i], indptr[i + 1]):
+            size[i] += work[indices[k]] ** 2
+            work[indices[k]] = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            work[indices[k]] += data[k]
+        for k in range(indptr0[i], indptr0[i + 1]):
+            work[indices0[k]] -= data0[k]
+        for k in range(indptr[i], indptr[i + 1]):
+            change[i] += work[indices[k]] ** 2
+            work[indices[k]] = 0.0
+        for k in range(indptr0[i], indptr0[i + 1]):
+            change[i] += work[indices0[k]] ** 2
+            work[indices0[k]] = 0.0
+    return change, size
+
+
+def test_row_changes_are_the_row_norms_of_the_difference_on_any_pattern():
+    """sph.pressure._row_changes (the selection of changed_rows): per row
+    ||(A - A0)_i||^2 and ||A_i||^2, bit for bit the serial scatter's and within
+    rounding of SciPy's, on the assembly's rows (the diagonal first, then increasing
+    columns) with the same pattern (the two-stream path), with columns added, dropped
+    or shuffled, and with repeated columns in one or both matrices (the scatter
+    path); the same on 1 block as on 7 (303 rows: blocks of unequal size)."""
+    from sph.pressure import _row_changes
+
+    rng = np.random.default_rng(5)
+    n = 303
+
+    def assembly_rows(pattern_seed):
+        r = np.random.default_rng(pattern_seed)
+        indptr, cols = [0], []
+        for i in range(n):
+            off = np.sort(r.choice(np.delete(np.arange(n), i), size=r.integers(0, 12), replace=False))
+            cols += [i, *off]
+            indptr.append(len(cols))
+        return np.array(indptr), np.array(cols)
+
+    def csr(data, cols, indptr):  # no canonicalisation: the pattern as given
+        return sp.csr_matrix((np.array(data, dtype=float), np.array(cols), np.array(indptr)), shape=(n, n))
+
+    indptr0, cols0 = assembly_rows(1)
+    A0 = csr(rng.normal(size=cols0.size), cols0, indptr0)
+    indptr1, cols1 = assembly_rows(2)
+    shuffled = cols0.copy()
+    for i in range(0, n, 3):
+        shuffled[indptr0[i]:indptr0[i + 1]] = rng.permutation(shuffled[indptr0[i]:indptr0[i + 1]])
+    repeated = cols0.copy()
+    for i in range(0, n, 2):
+        if indptr0[i + 1] - indptr0[i] > 2:
+            repeated[indptr0[i] + 2] = repeated[indptr0[i] + 1]
+    first_repeated = cols0.copy()
+    for i in range(1, n, 2):
+        if indptr0[i + 1] - indptr0[i] > 1:
+            first_repeated[indptr0[i] + 1] = first_repeated[indptr0[i]]
+    R = csr(A0.data + 0.5, repeated, indptr0)
+    pairs = {
+        "same pattern": (A0, csr(A0.data * rng.uniform(0.9, 1.1, A0.nnz), cols0, indptr0)),
+        "another pattern": (A0, csr(rng.normal(size=cols1.size), cols1, indptr1)),
+        "shuffled columns": (A0, csr(A0.data * 1.01, shuffled, indptr0)),
+        "repeated in the new": (A0, R),
+        "repeated in the old": (R, A0),
+        "repeated in both, the same pattern": (R, csr(R.data * 1.3, repeated, indptr0)),
+        "the first column repeated in both": (csr(A0.data, first_repeated, indptr0),
+                                              csr(A0.data * 0.7, first_repeated, indptr0)),
+    }
+    for name, (old, new) in pairs.items():
+        if name != "same pattern" and name != "another pattern":  # the inputs keep their repeats or disorder
+            m = new if "new" in name or "both" in name or "shuffled" in name else old
+            assert any(np.any(np.diff(m.indices[m.indptr[i] + 1:m.indptr[i + 1]]) <= 0)
+                       or m.indices[m.indptr[i]] in m.indices[m.indptr[i] + 1:m.indptr[i + 1]] for i in range(n)), name
+        args = (old.indptr, old.indices, old.data, new.indptr, new.indices, new.data)
+        change, size = _row_changes(*args, 1)
+        change7, size7 = _row_changes(*args, 7)
+        ref_change, ref_size = _row_changes_by_scatter(*args)
+        assert np.array_equal(change, ref_change) and np.array_equal(size, ref_size), name
+        assert np.array_equal(change, change7) and np.array_equal(size, size7), name
+        D, N = (new - old).tocsr(), new.copy()
+        D.sum_duplicates()
+        N.sum_duplicates()
+        np.testing.assert_allclose(change, np.asarray(D.multiply(D).sum(axis=1)).ravel(), rtol=1e-12, atol=1e-14,
+                                   err_msg=name)
+        np.testing.assert_allclose(size, np.asarray(N.multiply(N).sum(axis=1)).ravel(), rtol=1e-12, atol=1e-14,
+                                   err_msg=name)
+    assert np.all(_row_changes(A0.indptr, A0.indices, A0.data, A0.indptr, A0.indices, A0.data, 2)[0] == 0.0)
+
+
+@pytest.mark.parametrize("kind", ["ilu", "lu"])
+def test_a_kept_factor_corrected_on_the_changed_rows_needs_fewer_applications(kind):
     """The kept preconditioner of solve_system is corrected on the rows that changed
     since its build (sph.pressure.changed_rows, corrected). A 2-D Poisson matrix
     whose 30 rows of one 6 x 5 patch changed (a splash: its particles moved) by a
     factor of 1.3-1.6, or with their couplings redistributed: the changed rows are
     found exactly, the corrected factor of the old matrix needs fewer applications
     than the plain one (for the scaled rows within two of a fresh factor's), with
-    the same solution; a matrix that did not change is not corrected."""
+    the same solution; a matrix that did not change is not corrected. For the
+    incomplete and the complete factor alike."""
     from sph.pressure import _preconditioner, changed_rows, corrected
 
     n = 40
@@ -317,7 +424,7 @@ def test_a_kept_factor_corrected_on_the_changed_rows_needs_fewer_applications():
     patch = np.array([r * n + c for r in range(10, 16) for c in range(10, 15)])
     b = np.sin(np.arange(n * n))
     assert changed_rows(A0, A0).size == 0 and corrected("M", A0, changed_rows(A0, A0)) == "M"
-    M0 = _preconditioner(A0, "ilu")
+    M0 = _preconditioner(A0, kind)
     rng = np.random.default_rng(3)
     for change in ("scaled", "recoupled"):
         A = A0.tolil()
@@ -341,7 +448,7 @@ def test_a_kept_factor_corrected_on_the_changed_rows_needs_fewer_applications():
 
         plain, x_plain = applications(M0)
         fixed, x_fixed = applications(corrected(M0, A, rows))
-        fresh, _ = applications(_preconditioner(A, "ilu"))
+        fresh, _ = applications(_preconditioner(A, kind))
         assert fixed < plain, (change, plain, fixed, fresh)
         if change == "scaled":
             assert fixed <= fresh + 2, (plain, fixed, fresh)

@@ -228,19 +228,19 @@ def test_every_stepper_keeps_freed_memory_and_a_freed_large_array_comes_from_the
     assert keep_freed_memory() == {}
 
 
-def test_correct_changed_rows_is_wired_and_stays_within_the_solver_tolerance():
-    """numerics.correct_changed_rows (opt-in): the kept factor corrected on the rows
-    that changed gives another run (so the key reaches the solve), within the
-    solver tolerance of the plain one over 25 steps of the square dam break. With the
-    ILU, as the opt-in was measured: with the complete factor ("lu") no row of this
-    coarse case changes by the selection's 5% within these steps, so the two runs
-    are the same."""
+@pytest.mark.parametrize("settings", [["numerics.preconditioner=ilu"], ["numerics.scheme=explicit"]])
+def test_correct_changed_rows_is_wired_and_stays_within_the_solver_tolerance(settings):
+    """numerics.correct_changed_rows (the default): the kept factor corrected on the
+    rows that changed gives another run than the plain one (so the key reaches the
+    solve), within the solver tolerance of it over 25 steps of the square dam break:
+    implicit with the ILU (as session 6 measured it), and explicit with the default
+    complete factor."""
     from sph.stepping import State
 
     states = []
     for on in ("false", "true"):
         scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[
-            f"numerics.dx={A / 10}", f"numerics.correct_changed_rows={on}", "numerics.preconditioner=ilu"])
+            f"numerics.dx={A / 10}", f"numerics.correct_changed_rows={on}", *settings])
         ps = scene_particles(scene)
         st = Stepper(scene, ps)
         s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
