@@ -16,6 +16,7 @@ summary (status "diverged: ..." or "interrupted"), and keeps everything it wrote
 """
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -151,6 +152,51 @@ class Progress:
               file=sys.stderr, flush=True)
 
 
+def _flat(d, prefix=""):
+    """{"a.b": value} of a nested dict (lists kept whole)."""
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+# keys a resumed run may change and still repeat the interrupted run's steps
+RESUME_MAY_CHANGE = ("numerics.end_time",)
+
+
+def resume_differences(saved, scene):
+    """The scene keys whose values differ between a checkpoint's recorded scene
+    (``saved``: Scene.to_dict() when it was written) and ``scene``, as lines
+    "key: checkpoint X, now Y" (keys absent on one side: "unset"); end_time aside."""
+    a, b = _flat(saved), _flat(scene.to_dict())
+    lines = []
+    for key in sorted(set(a) | set(b)):
+        if key not in RESUME_MAY_CHANGE and a.get(key) != b.get(key):
+            lines.append(f"{key}: checkpoint {a.get(key, 'unset')!r}, now {b.get(key, 'unset')!r}")
+    return lines
+
+
+def _check_resume(checkpoint, scene, out):
+    """Warn when the checkpoint was written with other settings (another scene, an
+    --set, or a default changed since): the resumed run then does not repeat the run
+    done in one go."""
+    if "scene" not in checkpoint:
+        warnings.warn(f"--resume: the checkpoint in {out} does not record its scene (written before "
+                      f"session 9): the settings cannot be checked; defaults changed since include "
+                      f"numerics.correct_changed_rows (now true) and numerics.preconditioner (now \"lu\")",
+                      RuntimeWarning, stacklevel=3)
+        return
+    lines = resume_differences(checkpoint["scene"], scene)
+    if lines:
+        shown = lines[:12] + ([f"... and {len(lines) - 12} more"] if len(lines) > 12 else [])
+        warnings.warn(f"--resume: the checkpoint in {out} was written with other settings, so the "
+                      f"resumed run will not repeat the run done in one go:\n  " + "\n  ".join(shown),
+                      RuntimeWarning, stacklevel=3)
+
+
 def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     """Run a validated scene; returns the summary dict (status "completed" or the reason)."""
     out = Path(out_dir or f"runs/{scene.name}")
@@ -165,6 +211,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     if resume and checkpoint is None:
         raise FileNotFoundError(f"--resume: no checkpoint in {out}")
     if checkpoint is not None:
+        _check_resume(checkpoint, scene, out)
         state = State(checkpoint["positions"], checkpoint["velocity"], checkpoint["pressure"],
                       float(checkpoint["time"]), int(checkpoint["step"]))
         stats = Stats.from_state(checkpoint["stats"])
@@ -200,12 +247,14 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             "message": message, "threads": stepper.threads, "scene": scene.to_dict(),
         }
 
+    scene_record = scene.to_dict()  # checked on resume (_check_resume)
+
     def checkpoint_now():
         probes.flush()
         diags.flush()
         save_checkpoint(out, {"positions": state.positions, "velocity": state.velocity,
                               "pressure": state.pressure, "time": state.time, "step": state.step,
-                              "next_output": next_out, "stats": stats.state(),
+                              "next_output": next_out, "stats": stats.state(), "scene": scene_record,
                               **solver_state[0]})
 
     # the solver state as of the last completed step (an interrupted step may have

@@ -3,6 +3,7 @@ import json
 import os
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -205,8 +206,36 @@ def _split_run_repeats_whole_run(scene, args, steps, tmp_path):
 
 def test_resume_continues_bit_identically(tmp_path):
     args = [*COARSE, "--set", "numerics.end_time=0.03", "--set", "output.interval=0.01", "--quiet"]
-    whole, split = _split_run_repeats_whole_run(SCENE, args, 20, tmp_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # the same settings: no warning
+        whole, split = _split_run_repeats_whole_run(SCENE, args, 20, tmp_path)
     assert (whole / "probes.csv").read_text() == (split / "probes.csv").read_text()
+
+
+def test_a_resume_with_other_settings_warns_and_names_them(tmp_path):
+    """The checkpoint records its scene: a resume with other settings (an --set, or a
+    default changed since the run began) warns with the keys and both values; a
+    later end time alone does not; a checkpoint without the record (written before
+    session 9) warns that the settings cannot be checked."""
+    from sph.output import load_checkpoint, save_checkpoint
+
+    out = tmp_path / "run"
+    args = [*COARSE, "--set", "numerics.end_time=0.02", "--set", "output.interval=0.01", "--quiet"]
+    assert main(["run", SCENE, "--out", str(out), *args, "--steps", "5"]) == 0
+    assert load_checkpoint(out)["scene"]["numerics"]["correct_changed_rows"] is True
+    saved = load_checkpoint(out)
+    with pytest.warns(RuntimeWarning, match=r"numerics\.correct_changed_rows: checkpoint True, now False") as rec:
+        assert main(["run", SCENE, "--out", str(out), *args, "--set", "numerics.correct_changed_rows=false",
+                     "--set", "numerics.courant=0.1", "--steps", "1", "--resume"]) == 0
+    assert "numerics.courant: checkpoint 0.12, now 0.1" in str(rec[0].message)
+    save_checkpoint(out, saved)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        assert main(["run", SCENE, "--out", str(out), *args, "--set", "numerics.end_time=0.03", "--steps", "1",
+                     "--resume"]) == 0
+    save_checkpoint(out, {k: v for k, v in saved.items() if k != "scene"})
+    with pytest.warns(RuntimeWarning, match="does not record its scene"):
+        assert main(["run", SCENE, "--out", str(out), *args, "--steps", "1", "--resume"]) == 0
 
 
 def test_a_run_shifted_with_the_pass_geometry_resumes_bit_identically(tmp_path):
