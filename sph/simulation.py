@@ -34,6 +34,7 @@ from .particles import FLUID, WALL, scene_particles
 from .physics import ViscousSolveError
 from .pressure import PressureSolveError
 from .probes import ProbeState, probe_values
+from .scene import SceneError, parse_scene
 from .stepping import IterationError, State, Stepper
 
 DIAGNOSTICS = ("dt", "iterations", "gmres_iterations", "pressure_change",
@@ -163,26 +164,50 @@ def _flat(d, prefix=""):
     return out
 
 
-# keys a resumed run may change and still repeat the interrupted run's steps
-RESUME_MAY_CHANGE = ("numerics.end_time",)
+# keys that do not change the computed steps (threads, skin: the same arithmetic,
+# tested), or only what is written after the checkpoint's time (end time, output
+# schedule: checked against the frames already written, _check_resume)
+RESUME_NEUTRAL = ("numerics.threads", "numerics.neighbour_skin", "output.", "numerics.end_time",
+                  "description", "name", "validation.")
 
 
 def resume_differences(saved, scene):
-    """The scene keys whose values differ between a checkpoint's recorded scene
-    (``saved``: Scene.to_dict() when it was written) and ``scene``, as lines
-    "key: checkpoint X, now Y" (keys absent on one side: "unset"); end_time aside."""
+    """The scene keys that change the computed steps and differ between a
+    checkpoint's recorded scene (``saved``: Scene.to_dict() when it was written) and
+    ``scene``, as lines "key: checkpoint X, now Y" ("unset" where a key is absent);
+    the RESUME_NEUTRAL keys aside."""
     a, b = _flat(saved), _flat(scene.to_dict())
     lines = []
     for key in sorted(set(a) | set(b)):
-        if key not in RESUME_MAY_CHANGE and a.get(key) != b.get(key):
+        if not key.startswith(RESUME_NEUTRAL) and a.get(key) != b.get(key):
             lines.append(f"{key}: checkpoint {a.get(key, 'unset')!r}, now {b.get(key, 'unset')!r}")
     return lines
 
 
-def _check_resume(checkpoint, scene, out):
-    """Warn when the checkpoint was written with other settings (another scene, an
-    --set, or a default changed since): the resumed run then does not repeat the run
-    done in one go."""
+def _check_resume(checkpoint, scene, out, n_particles, times):
+    """Refuse (ValueError, before any file is touched) a checkpoint of another
+    particle set, or one whose frames already written do not fall on this scene's
+    output times; warn when it was written with settings that change the computed
+    steps (another scene, an --set, or a default changed since): the resumed run then
+    does not repeat the run done in one go."""
+    n_saved = int(np.shape(checkpoint["positions"])[0])
+    if n_saved != n_particles:
+        raise ValueError(f"--resume: the checkpoint in {out} holds {n_saved} particles, this scene makes "
+                         f"{n_particles} (numerics.dx, the tank or the water changed): resume with the "
+                         f"settings the run began with")
+    t, done = float(checkpoint["time"]), int(checkpoint["next_output"])
+    written = times[:done]
+    if "scene" in checkpoint:
+        try:
+            written = output_times(parse_scene(checkpoint["scene"]))[:done]
+        except (SceneError, ValueError):
+            pass  # a scene this version no longer reads: only the count check below
+    now = times[times <= t * (1 + 1e-12) + 1e-300]
+    if done > times.size or written.size != now.size or not np.allclose(written, now, rtol=1e-12, atol=1e-15):
+        raise ValueError(f"--resume: the frames written up to t = {t:.6g} s ({', '.join(f'{v:.6g}' for v in written)}) "
+                         f"are not this scene's output times up to then ({', '.join(f'{v:.6g}' for v in now)}): "
+                         f"resume with the output settings the run began with (an end time off the output "
+                         f"interval is an output time: keep it with output.frames)")
     if "scene" not in checkpoint:
         warnings.warn(f"--resume: the checkpoint in {out} does not record its scene (written before "
                       f"session 9): the settings cannot be checked; defaults changed since include "
@@ -211,7 +236,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     if resume and checkpoint is None:
         raise FileNotFoundError(f"--resume: no checkpoint in {out}")
     if checkpoint is not None:
-        _check_resume(checkpoint, scene, out)
+        _check_resume(checkpoint, scene, out, n, times)
         state = State(checkpoint["positions"], checkpoint["velocity"], checkpoint["pressure"],
                       float(checkpoint["time"]), int(checkpoint["step"]))
         stats = Stats.from_state(checkpoint["stats"])

@@ -212,11 +212,14 @@ def test_resume_continues_bit_identically(tmp_path):
     assert (whole / "probes.csv").read_text() == (split / "probes.csv").read_text()
 
 
-def test_a_resume_with_other_settings_warns_and_names_them(tmp_path):
-    """The checkpoint records its scene: a resume with other settings (an --set, or a
-    default changed since the run began) warns with the keys and both values; a
-    later end time alone does not; a checkpoint without the record (written before
-    session 9) warns that the settings cannot be checked."""
+def test_a_resume_with_other_settings_warns_and_names_them(tmp_path, capsys):
+    """The checkpoint records its scene: a resume with settings that change the steps
+    (an --set, or a default changed since the run began) warns with the keys and both
+    values; a later end time on the output grid, threads, the neighbour skin or the
+    checkpoint cadence do not; another particle set (dx) or frames written off this
+    scene's output times (an end time off the grid, another interval) are refused
+    (status 2) with the files left as they were; a checkpoint without the record
+    (written before session 9) warns that the settings cannot be checked."""
     from sph.output import load_checkpoint, save_checkpoint
 
     out = tmp_path / "run"
@@ -231,8 +234,25 @@ def test_a_resume_with_other_settings_warns_and_names_them(tmp_path):
     save_checkpoint(out, saved)
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
-        assert main(["run", SCENE, "--out", str(out), *args, "--set", "numerics.end_time=0.03", "--steps", "1",
-                     "--resume"]) == 0
+        assert main(["run", SCENE, "--out", str(out), *args, "--set", "numerics.end_time=0.03", "--set",
+                     "numerics.threads=2", "--set", "numerics.neighbour_skin=1", "--set",
+                     "output.checkpoint_steps=3", "--steps", "1", "--resume"]) == 0
+    save_checkpoint(out, saved)
+    frames = (out / "particles.pvd").read_text()
+    for refused, match in ((["--set", "numerics.dx=0.005"], "holds 195 particles, this scene makes 229"),
+                           (["--set", "output.interval=0.001"], "are not this scene's output times")):
+        capsys.readouterr()
+        assert main(["run", SCENE, "--out", str(out), *args, *refused, "--steps", "1", "--resume"]) == 2
+        assert match in capsys.readouterr().err
+        assert (out / "particles.pvd").read_text() == frames and load_checkpoint(out)["step"] == saved["step"]
+    # a completed run extended from an end time off the output interval: refused too
+    done = tmp_path / "done"
+    off = [*COARSE, "--set", "output.interval=0.01", "--quiet"]
+    assert main(["run", SCENE, "--out", str(done), *off, "--set", "numerics.end_time=0.015"]) == 0
+    assert main(["run", SCENE, "--out", str(done), *off, "--set", "numerics.end_time=0.025", "--resume"]) == 2
+    assert main(["run", SCENE, "--out", str(done), *off, "--set", "numerics.end_time=0.025",
+                 "--set", "output.frames=[0.015]", "--resume"]) == 0
+    assert [t for t, _ in read_pvd(done / "particles.pvd")] == pytest.approx([0, 0.01, 0.015, 0.02, 0.025])
     save_checkpoint(out, {k: v for k, v in saved.items() if k != "scene"})
     with pytest.warns(RuntimeWarning, match="does not record its scene"):
         assert main(["run", SCENE, "--out", str(out), *args, "--steps", "1", "--resume"]) == 0
