@@ -75,12 +75,19 @@ class Stats:
 
 
 def output_times(scene):
-    """Sorted frame times: 0, every interval up to end_time, the extra frames, end_time."""
+    """Sorted frame times: 0, every interval up to end_time, the extra frames, end_time;
+    times within 1e-10 max(1, end_time) of an earlier one are that one (k interval
+    and end_time can differ in the last bit: the run would land on the first and
+    then face a step of 1e-18 s)."""
     end = scene.numerics.end_time
     k = int(np.floor(end / scene.output.interval + 1e-9))
     times = {0.0, end, *(i * scene.output.interval for i in range(k + 1))}
     times |= {t for t in scene.output.frames if t <= end}
-    return np.array(sorted(times))
+    kept = []
+    for t in sorted(times):
+        if not kept or t - kept[-1] > 1e-10 * max(1.0, end):
+            kept.append(t)
+    return np.array(kept)
 
 
 def divergence_breakdown(geom, kind, div):
@@ -206,7 +213,8 @@ def _check_resume(checkpoint, scene, out, n_particles, times):
     if done > times.size or written.size != now.size or not np.allclose(written, now, rtol=1e-12, atol=1e-15):
         raise ValueError(f"--resume: the frames written up to t = {t:.6g} s ({', '.join(f'{v:.6g}' for v in written)}) "
                          f"are not this scene's output times up to then ({', '.join(f'{v:.6g}' for v in now)}): "
-                         f"resume with the output settings the run began with (an end time off the output "
+                         f"resume with the output settings the run began with (output.interval defaults to "
+                         f"end_time / 100: give the run's first value to extend it; an end time off the "
                          f"interval is an output time: keep it with output.frames)")
     if "scene" not in checkpoint:
         warnings.warn(f"--resume: the checkpoint in {out} does not record its scene (written before "

@@ -212,6 +212,28 @@ def test_resume_continues_bit_identically(tmp_path):
     assert (whole / "probes.csv").read_text() == (split / "probes.csv").read_text()
 
 
+def test_output_times_that_differ_in_the_last_bit_are_one(tmp_path):
+    """3 x 0.003 is 0.009000000000000001: one output time with end_time = 0.009 (a
+    finished run resumed with the same command completes at once) and with a frame
+    at 0.009 inside the run (which used to face a step of 1e-18 s and stop)."""
+    from sph.scene import load_scene
+    from sph.simulation import output_times
+
+    scene = load_scene(SCENE, overrides=["numerics.end_time=0.009", "output.interval=0.003"])
+    assert 3 * 0.003 != 0.009 and np.array_equal(output_times(scene), [0.0, 0.003, 0.006, 0.009])
+    out = tmp_path / "end"
+    args = [*COARSE, "--set", "numerics.end_time=0.009", "--set", "output.interval=0.003", "--quiet"]
+    assert main(["run", SCENE, "--out", str(out), *args]) == 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        assert main(["run", SCENE, "--out", str(out), *args, "--resume"]) == 0
+    inside = tmp_path / "inside"
+    assert main(["run", SCENE, "--out", str(inside), *COARSE, "--set", "numerics.end_time=0.012", "--set",
+                 "output.interval=0.003", "--set", "output.frames=[0.009]", "--quiet"]) == 0
+    assert json.loads((inside / "summary.json").read_text())["status"] == "completed"
+    assert [t for t, _ in read_pvd(inside / "particles.pvd")] == pytest.approx([0, 0.003, 0.006, 0.009, 0.012])
+
+
 def test_a_resume_with_other_settings_warns_and_names_them(tmp_path, capsys):
     """The checkpoint records its scene: a resume with settings that change the steps
     (an --set, or a default changed since the run began) warns with the keys and both
