@@ -402,8 +402,9 @@ class ProbeWriter:
         if resume_time is not None:
             if os.path.isfile(self.path):
                 self._load(_time_cut(resume_time))
-            if not self._times or self._times[-1] < float(resume_time) - _TIME_TOL * max(1.0, abs(float(resume_time))):
-                last = self._times[-1] if self._times else None
+            # no rows before a resume at t = 0 (a checkpoint of the start) lose nothing
+            last = self._times[-1] if self._times else None
+            if (0.0 if last is None else last) < float(resume_time) - _TIME_TOL * max(1.0, abs(float(resume_time))):
                 warnings.warn(
                     f"{self.path}: last probe row (t={last!r}) is before the resume time "
                     f"{float(resume_time)!r}; rows were lost (flush probes before saving a checkpoint)",

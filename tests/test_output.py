@@ -11,6 +11,7 @@ import subprocess
 import sys
 import textwrap
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -289,6 +290,13 @@ def test_probes_resume_truncates(tmp_path):
     # a fresh start replaces the old file
     ProbeWriter(tmp_path, ["a", "c"])
     assert (tmp_path / "probes.csv").read_text() == "time,a,c\n"
+    # no rows and a resume at t = 0 (a checkpoint of the start): nothing lost, no warning;
+    # no rows and a later resume time: rows were lost
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        assert len(ProbeWriter(tmp_path, ["a", "c"], resume_time=0.0)) == 0
+    with pytest.warns(RuntimeWarning, match=r"t=None\) is before the resume time 0.1"):
+        ProbeWriter(tmp_path, ["a", "c"], resume_time=0.1)
 
 
 # ---------------------------------------------------------------------------
