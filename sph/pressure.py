@@ -160,7 +160,7 @@ REBUILD_APPLICATIONS = 40
 # applications where a fresh one needs 1; the change is concentrated in a few rows,
 # and corrected on them it needs 8 (docs/performance.md, sessions 6 and 9)
 CHANGED_ROW_TOLERANCE = 0.05  # a row whose 2-norm changed by more than this fraction
-CHANGED_ROWS_MAX = 400  # at most this many rows (the largest changes; 400 against 200: -15% per solve with the LU, session 9)
+CHANGED_ROWS_MAX = 400  # at most this many rows, the largest changes (400 against 200: -15% per solve)
 
 
 @njit(cache=True, inline="always")

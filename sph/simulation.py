@@ -217,8 +217,8 @@ def _check_resume(checkpoint, scene, out, n_particles, times):
                          f"end_time / 100: give the run's first value to extend it; an end time off the "
                          f"interval is an output time: keep it with output.frames)")
     if "scene" not in checkpoint:
-        warnings.warn(f"--resume: the checkpoint in {out} does not record its scene (written before "
-                      f"session 9): the settings cannot be checked; defaults changed since include "
+        warnings.warn(f"--resume: the checkpoint in {out} does not record its scene (written by an "
+                      f"earlier version): the settings cannot be checked; defaults changed since include "
                       f"numerics.correct_changed_rows (now true) and numerics.preconditioner (now \"lu\")",
                       RuntimeWarning, stacklevel=3)
         return
@@ -267,6 +267,8 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     scale_speed = max(np.sqrt(2 * g_abs * scene.water_height), abs(scene.tank.lid_velocity))
     speed_limit = SPEED_LIMIT_FACTOR * scale_speed if scale_speed > 0 else np.inf
 
+    scene_record = scene.to_dict()  # in the summary, and in every checkpoint (_check_resume)
+
     def summary(status, message=""):
         its = stats.iterations
         return {
@@ -277,10 +279,8 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             "iterations_max": int(np.max(its)) if its else 0,
             "divergence_interior_mean": float(np.nanmean(stats.div_interior)) if stats.div_interior else None,
             "step_retries": stats.retries, "final_time": state.time, "end_time": scene.numerics.end_time, "status": status,
-            "message": message, "threads": stepper.threads, "scene": scene.to_dict(),
+            "message": message, "threads": stepper.threads, "scene": scene_record,
         }
-
-    scene_record = scene.to_dict()  # checked on resume (_check_resume)
 
     def checkpoint_now():
         probes.flush()
