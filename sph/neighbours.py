@@ -100,15 +100,15 @@ def _count_pairs(pos, h, cell, start, order, nx, ny, rows):
             continue
         cx, cy = c % nx, c // nx
         m = 0
+        xi, yi = pos[i, 0], pos[i, 1]
         for yy in range(max(cy - 1, 0), min(cy + 2, ny)):
             for xx in range(max(cx - 1, 0), min(cx + 2, nx)):
                 cc = xx + nx * yy
                 for s in range(start[cc], start[cc + 1]):
                     j = order[s]
-                    dx = pos[i, 0] - pos[j, 0]
-                    dy = pos[i, 1] - pos[j, 1]
-                    if j != i and dx * dx + dy * dy < h2:
-                        m += 1
+                    dx = xi - pos[j, 0]
+                    dy = yi - pos[j, 1]
+                    m += (j != i) & (dx * dx + dy * dy < h2)  # no branch: a third of the tests pass
         counts[i] = m
     return counts
 
@@ -131,9 +131,9 @@ def _write_pair(k, j, dx, dy, d2, indices, r, e):
 
 @njit(cache=True, parallel=True)
 def _fill_indices(pos, h, cell, start, order, nx, ny, rows, offsets, indices):
-    """The j of the pairs _count_pairs counts, each row sorted by increasing j (an
-    insertion as it fills: rows are short), so that the order of the sums over a row
-    is independent of how it was searched."""
+    """The j of the pairs _count_pairs counts, in the order the cells give them. Every
+    candidate is written at the row's next slot, which only a pair moves on: a store
+    and an add instead of a branch taken a third of the time at random (twice as fast)."""
     n = pos.shape[0]
     h2 = h * h
     for i in prange(n):
@@ -141,21 +141,48 @@ def _fill_indices(pos, h, cell, start, order, nx, ny, rows, offsets, indices):
         if c < 0 or not rows[i]:
             continue
         cx, cy = c % nx, c // nx
-        lo = k = offsets[i]
+        k, end = offsets[i], offsets[i + 1]
+        xi, yi = pos[i, 0], pos[i, 1]
         for yy in range(max(cy - 1, 0), min(cy + 2, ny)):
             for xx in range(max(cx - 1, 0), min(cx + 2, nx)):
                 cc = xx + nx * yy
                 for s in range(start[cc], start[cc + 1]):
                     j = order[s]
-                    dx = pos[i, 0] - pos[j, 0]
-                    dy = pos[i, 1] - pos[j, 1]
-                    if j != i and dx * dx + dy * dy < h2:
-                        m = k  # insertion into the sorted row
-                        while m > lo and indices[m - 1] > j:
-                            indices[m] = indices[m - 1]
-                            m -= 1
-                        indices[m] = j
-                        k += 1
+                    dx = xi - pos[j, 0]
+                    dy = yi - pos[j, 1]
+                    if k < end:  # (after the row's last pair: past its end)
+                        indices[k] = j
+                    k += (j != i) & (dx * dx + dy * dy < h2)
+
+
+@njit(cache=True)
+def _transposed(offsets, indices):
+    """The rows of a symmetric pattern sorted by increasing j: its transpose, whose
+    row j receives the i of the pairs (i, j) by increasing i. One pass; serial."""
+    n = offsets.shape[0] - 1
+    out = np.empty_like(indices)
+    fill = offsets[:-1].copy()
+    for i in range(n):
+        for k in range(offsets[i], offsets[i + 1]):
+            j = indices[k]
+            out[fill[j]] = i
+            fill[j] += 1
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _sort_rows(offsets, indices):
+    """Each row sorted by increasing j, in place (insertion: rows are short)."""
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        lo, hi = offsets[i], offsets[i + 1]
+        for k in range(lo + 1, hi):
+            j = indices[k]
+            m = k
+            while m > lo and indices[m - 1] > j:
+                indices[m] = indices[m - 1]
+                m -= 1
+            indices[m] = j
 
 
 def _rows_mask(rows, active):
@@ -198,6 +225,13 @@ def find_pairs(positions, h, active=None, rows=None):
     np.cumsum(counts, out=offsets[1:])
     indices = np.empty(int(offsets[-1]), dtype=np.int64)
     _fill_indices(pos, h, cell, start, order, nx, ny, rows, offsets, indices)
+    # each row sorted by increasing j, so that the order of the sums over a row is
+    # independent of how it was searched. Every active row filled (rows = active) makes
+    # the pattern symmetric (the distance test is: r_i - r_j = -(r_j - r_i) exactly),
+    # and its transpose is the sorted rows in one pass
+    if np.array_equal(rows, active):
+        return offsets, _transposed(offsets, indices)
+    _sort_rows(offsets, indices)
     return offsets, indices
 
 
@@ -238,33 +272,35 @@ def _count_within(offsets, indices, pos, h, active, rows):
         if not rows[i]:
             continue
         m = 0
+        xi, yi = pos[i, 0], pos[i, 1]
         for k in range(offsets[i], offsets[i + 1]):
             j = indices[k]
-            dx = pos[i, 0] - pos[j, 0]
-            dy = pos[i, 1] - pos[j, 1]
-            if active[j] and dx * dx + dy * dy < h2:
-                m += 1
+            dx = xi - pos[j, 0]
+            dy = yi - pos[j, 1]
+            m += active[j] & (dx * dx + dy * dy < h2)
         counts[i] = m
     return counts
 
 
 @njit(cache=True, parallel=True)
 def _fill_within(offsets, indices, pos, h, active, rows, new_offsets, new_indices, r, e):
-    """The pairs _count_within counts, in the candidates' order (r_ij, e_ij: _write_pair)."""
+    """The pairs _count_within counts, in the candidates' order (r_ij, e_ij: _write_pair);
+    every candidate written at the next slot, as in _fill_indices."""
     n = offsets.shape[0] - 1
     h2 = h * h
     for i in prange(n):
         if not rows[i]:
             continue
-        m = new_offsets[i]
+        m, end = new_offsets[i], new_offsets[i + 1]
+        xi, yi = pos[i, 0], pos[i, 1]
         for k in range(offsets[i], offsets[i + 1]):
             j = indices[k]
-            dx = pos[i, 0] - pos[j, 0]
-            dy = pos[i, 1] - pos[j, 1]
+            dx = xi - pos[j, 0]
+            dy = yi - pos[j, 1]
             d2 = dx * dx + dy * dy
-            if active[j] and d2 < h2:
+            if m < end:
                 _write_pair(m, j, dx, dy, d2, new_indices, r, e)
-                m += 1
+            m += active[j] & (d2 < h2)
 
 
 class VerletList:

@@ -10,13 +10,14 @@ import scipy.sparse.linalg as spla
 from numba import njit, prange
 
 from .pressure import _row_lengths
+from .vectors import lengths
 
 
 def effective_viscosity(velocity, nu0, c_a, dx):
     """nu_eff,i = nu0 + c_a dx |u_i| (physical plus artificial viscosity, eq. 3)."""
     if c_a == 0.0:
         return np.full(velocity.shape[0], nu0)
-    return nu0 + c_a * dx * np.linalg.norm(velocity, axis=1)
+    return nu0 + c_a * dx * lengths(velocity)
 
 
 @njit(cache=True, parallel=True)

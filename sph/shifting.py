@@ -25,6 +25,7 @@ from numba import njit, prange
 
 from .kernel import kernel_code, kernel_value
 from .surface import kernel_moments, self_weight
+from .vectors import lengths
 
 MAX_SHIFT = 0.2  # |dr_i| at most this fraction of dx
 COMPRESSION_DEAD_ZONE = 0.05  # the compression shift acts on fluid this much denser than the still lattice
@@ -56,7 +57,7 @@ def _shift_directions(offsets, r, e, movable):
 def shift_vectors(geom, velocity, fluid, dt, beta, dx, surface_mode="tangential"):
     """dr_i for every particle (zero for walls)."""
     R = _shift_directions(geom.nb.offsets, geom.nb.r, geom.nb.e, fluid)
-    dr = beta * dt * np.linalg.norm(velocity, axis=1)[:, None] * R
+    dr = beta * dt * lengths(velocity)[:, None] * R
     fs = geom.free_surface
     if surface_mode == "tangential":
         n = geom.surface_normal[fs]
@@ -68,7 +69,7 @@ def shift_vectors(geom, velocity, fluid, dt, beta, dx, surface_mode="tangential"
 
 def cap_shift(dr, dx):
     """dr with every |dr_i| cut to MAX_SHIFT dx (a copy where needed)."""
-    size = np.linalg.norm(dr, axis=1)
+    size = lengths(dr)
     too_big = size > MAX_SHIFT * dx
     if too_big.any():
         dr = dr.copy()

@@ -36,6 +36,7 @@ from .pressure import PressureSolveError
 from .probes import ProbeState, probe_values
 from .scene import SceneError, parse_scene
 from .stepping import IterationError, State, Stepper
+from .vectors import lengths
 
 DIAGNOSTICS = ("dt", "iterations", "gmres_iterations", "pressure_change",
                "div_interior", "div_near_wall", "div_near_surface", "div_all")
@@ -124,7 +125,7 @@ def check_state(stepper, state, speed_limit):
     if bad.any():
         i = int(np.argmax(bad))
         raise RunDiverged("NaN or infinite value", state.step, state.time, i)
-    speed = np.linalg.norm(state.velocity, axis=1)
+    speed = lengths(state.velocity)
     if speed.max() > speed_limit:
         i = int(np.argmax(speed))
         raise RunDiverged("speed above the limit", state.step, state.time, i,

@@ -42,6 +42,7 @@ from .physics import (
 from .pressure import pressure_rhs, restore_reuse, reuse_state, solve_pressure
 from .shifting import cap_shift, compression_shift, lattice_kernel_sum, limit_to_walls, shift_vectors, taylor_correct
 from .surface import submerged_counts
+from .vectors import lengths
 
 ANDERSON_DEPTH = 3  # iterates kept by numerics.acceleration = "anderson"
 
@@ -185,7 +186,7 @@ class Stepper:
         C dx / U_max), within the viscous limit dt <= dx^2 / (8 nu_eff) unless
         numerics.viscous_step = "implicit", and within the scene's bounds."""
         n = self.scene.numerics
-        u_max = float(np.max(np.linalg.norm(state.velocity[self.fluid], axis=1), initial=0.0))
+        u_max = float(np.max(lengths(state.velocity[self.fluid]), initial=0.0))
         u_lid = abs(self.scene.tank.lid_velocity)
         startup = self.startup_speed if n.startup_time is None or state.time < n.startup_time else 0.0
         speed = max(u_max, startup, u_lid)

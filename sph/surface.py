@@ -29,6 +29,7 @@ from numba import njit, prange
 
 from .kernel import kernel_code, kernel_value
 from .neighbours import count_in
+from .vectors import lengths
 
 
 @dataclass(frozen=True)
@@ -146,7 +147,7 @@ def free_surface(nb, detector, valid, volumes, w, is_fluid, thresholds, h, kerne
     valid: (N,) where the equations' operators are defined (elsewhere: free surface).
     """
     ksum, lop, _ = kernel_moments(nb.offsets, nb.indices, w, nb.e, volumes, self_weight(h, kernel))
-    lop_norm = np.linalg.norm(lop, axis=1)
+    lop_norm = lengths(lop)
     B2 = detector.B2
     b2 = np.abs(B2[:, 0, 0]) + np.abs(B2[:, 1, 1]) + np.abs(B2[:, 0, 1])
     # (b) relative to a full support: in an overfull (compressed) support the absolute

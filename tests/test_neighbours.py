@@ -97,9 +97,18 @@ def test_bad_arguments(bad, match):
         find_neighbours(args["positions"], args["h"], args["active"])
 
 
-def test_rows_are_sorted_by_neighbour_index():
+@pytest.mark.parametrize("subset", ["all", "active", "rows"])
+def test_rows_are_sorted_by_neighbour_index(subset):
+    # every row filled (a symmetric pattern: sorted by a transpose) or some rows
+    # (sorted row by row); the cells give the candidates in another order
     rng = np.random.default_rng(3)
-    nb = find_neighbours(rng.uniform(0, 1, (1500, 2)), 0.06)
+    pos = rng.uniform(0, 1, (1500, 2))
+    mask = rng.uniform(size=1500) > 0.3
+    active = mask if subset == "active" else None
+    rows = mask if subset == "rows" else None
+    nb = find_neighbours(pos, 0.06, active, rows)
+    expected = {(i, j) for i, j in brute_force(pos, 0.06, active) if rows is None or rows[i]}
+    assert pair_set(nb) == expected and nb.n_pairs == len(expected)
     for i in range(nb.n):
         row = nb.indices[nb.offsets[i]:nb.offsets[i + 1]]
         assert np.all(np.diff(row) > 0)

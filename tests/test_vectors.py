@@ -1,0 +1,12 @@
+import numpy as np
+
+from sph.vectors import lengths
+
+
+def test_lengths_are_numpy_s_row_norms_to_the_bit():
+    rng = np.random.default_rng(0)
+    v = np.vstack([rng.normal(size=(1000, 2)) * 10.0 ** rng.integers(-150, 150, (1000, 1)),
+                   [[0.0, 0.0], [3.0, 4.0], [1e200, 1e200], [np.nan, 1.0], [-np.inf, 0.0]]])
+    with np.errstate(over="ignore", invalid="ignore"):  # 1e200^2
+        assert np.array_equal(lengths(v), np.linalg.norm(v, axis=1), equal_nan=True)
+        assert lengths(v[::2]).shape == (503,)  # a strided view
