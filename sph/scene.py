@@ -58,9 +58,11 @@ Scene file layout and defaults (``required`` keys have no default)::
     max_dt = <absent>                   # > 0; absent: no cap
     min_dt = 1.0e-8                     # > 0, <= max_dt
     threads = 0                         # integer >= 0; 0 = numba default
-    neighbour_skin = 0.5                # [0, 5], in dx: neighbour lists with this skin serve every
+    neighbour_skin = <by scheme>        # [0, 5], in dx: neighbour lists with this skin serve every
                                         # search until a particle has moved skin/2 (0: search
-                                        # every time; the same lists either way)
+                                        # every time; the same lists either way). Absent: 0.5
+                                        # implicit (its passes share a search), 1.0 explicit
+                                        # (at C = 0.2-0.3 a 0.5 skin searched every step: 5% slower)
     solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
                                         # (Krylov); 1e-6 is 9-32% faster per step, but the
                                         # Zhou wall pressure after the impact was noisier
@@ -246,6 +248,10 @@ WALLS = ("left", "right", "bottom")
 #: Paper's Courant numbers (METHOD.md section 6) and shifting factors (section 7).
 DEFAULT_COURANT = {"implicit": 0.12, "explicit": 0.05}
 DEFAULT_SHIFTING = {"implicit": 0.08, "explicit": 0.10}
+#: Verlet skins [dx]: the implicit passes of a step share one search (0.5 fastest for
+#: Anderson); an explicit step at C = 0.2-0.3 moves particles past a 0.5 skin's dx/4
+#: every step (1.0: 5% faster per step; docs/performance.md, session 10)
+NEIGHBOUR_SKIN = {"implicit": 0.5, "explicit": 1.0}
 #: Default output interval as a fraction of numerics.end_time.
 DEFAULT_OUTPUTS_PER_RUN = 100
 #: Fewest particles across each side of a water rectangle.
@@ -779,7 +785,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     acceleration = t.choice("acceleration", ACCELERATIONS, "none")
     projections = t.integer("projections", 1, lo=1)
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
-    neighbour_skin = t.number("neighbour_skin", 0.5, lo=0.0, hi=5.0)
+    neighbour_skin = t.number("neighbour_skin", NEIGHBOUR_SKIN[scheme], lo=0.0, hi=5.0)
     solver_tolerance = t.number("solver_tolerance", 1.0e-10, lo=0.0, hi=1.0e-3, lo_open=True)
     correct_changed_rows = t.boolean("correct_changed_rows", True)
     shift_geometry = t.choice("shift_geometry", SHIFT_GEOMETRIES, "new")

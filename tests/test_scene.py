@@ -263,6 +263,8 @@ def test_explicit_scheme_defaults():
     s = parse_scene(raw)
     assert s.numerics.courant == 0.05
     assert s.physics.shifting == 0.10
+    assert s.numerics.neighbour_skin == 1.0  # (0.5 implicit: test_minimal_scene_defaults)
+    assert parse_scene(apply_overrides(raw, ["numerics.neighbour_skin=0.5"])).numerics.neighbour_skin == 0.5
 
 
 def test_partial_relaxation_table_fills_defaults():
