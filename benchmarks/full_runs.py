@@ -6,7 +6,10 @@ errors against the experiment (the speed/accuracy trade of issue 8 in one table)
                                    [--workers 1] [--out runs/full_runs]
 
 Each configuration is one `sph run` in its own process (numba threads as the solver
-chooses them: one below 20,000 particles unless numerics.threads says otherwise),
+chooses them: one below 20,000 particles unless numerics.threads says otherwise;
+with --workers above 1 one thread unless a configuration sets numerics.threads, and
+a batch whose threads at once would exceed the cores is refused: two Zhou runs
+with two threads each on two cores took 10 times as long, docs/performance.md),
 timed from outside: wall-clock, and the CPU
 time of that process alone (os.wait4), which a shared machine inflates far less.
 The runs of a batch start at different times, each importing sph afresh: a run does
@@ -41,6 +44,25 @@ CONFIGS = [
 def parse_config(text):
     label, _, sets = text.partition(":")
     return label.strip(), sets.split()
+
+
+def pinned_threads(sets, workers, cores=None):
+    """The settings of one configuration run ``workers`` at once: numerics.threads=1
+    added unless they set it (as `sph sweep` does), ValueError when the threads of the
+    runs at once (a threads value times ``workers``) would exceed the cores. numba's
+    threads wait for each other at every parallel loop, so an oversubscribed machine
+    runs each several times slower."""
+    if workers <= 1:
+        return list(sets)
+    cores = (os.cpu_count() or 1) if cores is None else cores
+    given = [s.partition("=")[2] for s in sets if s.partition("=")[0].strip() == "numerics.threads"]
+    if not given:
+        return [*sets, "numerics.threads=1"]
+    threads = int(given[-1].strip().strip("\"'"))
+    if threads == 0 or threads * workers > cores:
+        raise ValueError(f"numerics.threads = {threads} with --workers {workers}: more threads at once than the "
+                         f"{cores} cores (give numerics.threads <= {max(cores // workers, 1)}, or --workers 1)")
+    return list(sets)
 
 
 def source_hash(root=ROOT):
@@ -110,7 +132,10 @@ def main():
     jobs = []
     for i, (label, sets) in enumerate(configs):
         out = Path(args.out) / f"{i:02d}"
-        jobs.append((label, [*common, *sets], out))
+        try:
+            jobs.append((label, pinned_threads([*common, *sets], args.workers), out))
+        except ValueError as exc:
+            ap.error(f"--config {label!r}: {exc}")
     source = source_hash()  # every run checks that it runs this code (edits during a batch)
     with ThreadPoolExecutor(args.workers) as pool:
         results = list(pool.map(lambda j: run_one(args.scene, j[2], j[1], source), jobs))

@@ -1,4 +1,6 @@
-"""benchmarks/full_runs.py: a batch's runs check that they run the batch's code."""
+"""benchmarks/full_runs.py: a batch's runs check that they run the batch's code, and
+runs at once do not oversubscribe the cores."""
+import pytest
 from benchmark_modules import ROOT, load
 
 
@@ -16,3 +18,14 @@ def test_a_run_does_not_start_when_the_sources_changed_since_the_batch_started(t
     out = tmp_path / "run"
     wall, cpu, summary = bench.run_one(ROOT / "cases" / "martin_moyce_square.toml", out, [], expected_source="0" * 64)
     assert summary["status"] == bench.SOURCE_CHANGED and not out.exists()
+
+
+def test_runs_at_once_get_one_thread_each_and_never_more_threads_than_cores():
+    bench = load("full_runs.py", "full_runs")
+    sets = ["numerics.dx=0.0118"]
+    assert bench.pinned_threads(sets, 1, cores=2) == sets  # one run: the solver's choice
+    assert bench.pinned_threads(sets, 2, cores=2) == [*sets, "numerics.threads=1"]
+    assert bench.pinned_threads([*sets, "numerics.threads=2"], 2, cores=4) == [*sets, "numerics.threads=2"]
+    for threads in (2, 0):  # 0: numba's default, all cores
+        with pytest.raises(ValueError, match=f"numerics.threads = {threads} with --workers 2"):
+            bench.pinned_threads([*sets, f"numerics.threads={threads}"], 2, cores=2)
