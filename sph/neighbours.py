@@ -133,7 +133,8 @@ def _write_pair(k, j, dx, dy, d2, indices, r, e):
 def _fill_indices(pos, h, cell, start, order, nx, ny, rows, offsets, indices):
     """The j of the pairs _count_pairs counts, in the order the cells give them. Every
     candidate is written at the row's next slot, which only a pair moves on: a store
-    and an add instead of a branch taken a third of the time at random (twice as fast)."""
+    and an add instead of a branch taken a third of the time at random (1.5-1.7x
+    faster)."""
     n = pos.shape[0]
     h2 = h * h
     for i in prange(n):
@@ -165,9 +166,11 @@ def _transposed(offsets, indices):
     for i in range(n):
         for k in range(offsets[i], offsets[i + 1]):
             j = indices[k]
+            if fill[j] >= offsets[j + 1]:  # not symmetric: no write past row j
+                return out, False
             out[fill[j]] = i
             fill[j] += 1
-    return out
+    return out, True
 
 
 @njit(cache=True, parallel=True)
@@ -230,7 +233,10 @@ def find_pairs(positions, h, active=None, rows=None):
     # the pattern symmetric (the distance test is: r_i - r_j = -(r_j - r_i) exactly),
     # and its transpose is the sorted rows in one pass
     if np.array_equal(rows, active):
-        return offsets, _transposed(offsets, indices)
+        transposed, symmetric = _transposed(offsets, indices)
+        if not symmetric:
+            raise RuntimeError("neighbour search: the pair pattern is not symmetric (a bug)")
+        return offsets, transposed
     _sort_rows(offsets, indices)
     return offsets, indices
 

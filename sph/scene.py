@@ -62,7 +62,8 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # search until a particle has moved skin/2 (0: search
                                         # every time; the same lists either way). Absent: 0.5
                                         # implicit (its passes share a search), 1.0 explicit
-                                        # (at C = 0.2-0.3 a 0.5 skin searched every step: 5% slower)
+                                        # (at C = 0.3 a 0.5 skin searched again in most steps:
+                                        # 3-6% slower)
     solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
                                         # (Krylov); 1e-6 is 9-32% faster per step, but the
                                         # Zhou wall pressure after the impact was noisier
@@ -249,8 +250,9 @@ WALLS = ("left", "right", "bottom")
 DEFAULT_COURANT = {"implicit": 0.12, "explicit": 0.05}
 DEFAULT_SHIFTING = {"implicit": 0.08, "explicit": 0.10}
 #: Verlet skins [dx]: the implicit passes of a step share one search (0.5 fastest for
-#: Anderson); an explicit step at C = 0.2-0.3 moves particles past a 0.5 skin's dx/4
-#: every step (1.0: 5% faster per step; docs/performance.md, session 10)
+#: Anderson); an explicit step at C = 0.3 moves particles past a 0.5 skin's dx/4 in
+#: most steps (1.0: 3-6% faster per step at C = 0.2-0.3, 2% slower at C = 0.05, where
+#: skin 0 is 11% slower; docs/performance.md, session 10)
 NEIGHBOUR_SKIN = {"implicit": 0.5, "explicit": 1.0}
 #: Default output interval as a fraction of numerics.end_time.
 DEFAULT_OUTPUTS_PER_RUN = 100

@@ -93,13 +93,16 @@ class _Classification:
     surface_normal: np.ndarray
 
 
-AUTO_SERIAL_BELOW = 20_000  # particles; below it one thread is faster (no thread wake-ups)
+# particles; below it one thread: two threads gain 1-16% for a run alone, but two runs at
+# once with two threads each on two cores ran 10x slower (docs/performance.md, session 10)
+AUTO_SERIAL_BELOW = 20_000
 
 
 def configure_threads(n_particles, requested=0):
     """Set numba's thread count: ``requested`` if > 0, else one thread for small
-    problems (a parallel region costs a thread wake-up, milliseconds on a loaded
-    machine) and all cores for large ones. Returns the count in force."""
+    problems (a parallel region waits for every thread: milliseconds on a loaded
+    machine, 10x the run time with two runs at once) and all cores for large ones.
+    Returns the count in force."""
     import numba
 
     if requested > 0:

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from sph.neighbours import VerletList, find_neighbours, find_pairs
+from sph.neighbours import VerletList, _transposed, find_neighbours, find_pairs
 
 
 def brute_force(pos, h, active=None):
@@ -112,6 +112,15 @@ def test_rows_are_sorted_by_neighbour_index(subset):
     for i in range(nb.n):
         row = nb.indices[nb.offsets[i]:nb.offsets[i + 1]]
         assert np.all(np.diff(row) > 0)
+
+
+def test_the_transpose_refuses_a_pattern_that_is_not_symmetric():
+    # rows 0 -> {1, 2}, 1 -> {0}, 2 -> {}: row 2 has no slot for the pair (0, 2)
+    offsets, indices = np.array([0, 2, 3, 3]), np.array([1, 2, 0])
+    _, symmetric = _transposed(offsets, indices)
+    assert not symmetric
+    out, symmetric = _transposed(np.array([0, 2, 3, 4]), np.array([2, 1, 0, 0]))
+    assert symmetric and out.tolist() == [1, 2, 0, 0]
 
 
 def test_find_pairs_gives_the_search_s_pairs_without_their_geometry():

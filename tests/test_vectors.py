@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from sph.vectors import lengths
 
@@ -10,3 +11,9 @@ def test_lengths_are_numpy_s_row_norms_to_the_bit():
     with np.errstate(over="ignore", invalid="ignore"):  # 1e200^2
         assert np.array_equal(lengths(v), np.linalg.norm(v, axis=1), equal_nan=True)
         assert lengths(v[::2]).shape == (503,)  # a strided view
+
+
+def test_lengths_refuses_other_shapes():
+    for shape in ((5,), (5, 3), (2, 2, 2)):
+        with pytest.raises(ValueError, match=r"lengths: expected an \(N, 2\) array"):
+            lengths(np.zeros(shape))
