@@ -23,8 +23,7 @@ import scipy.sparse.linalg as spla
 from numba import get_num_threads, njit, prange
 
 from .particles import FLUID
-
-PRECONDITIONERS = ("ilu", "lu", "amg", "jacobi", "direct")
+from .scene import PRECONDITIONERS  # (one list: the scene module imports no SciPy)
 
 
 class PressureSolveError(RuntimeError):
