@@ -93,8 +93,9 @@ class _Classification:
     surface_normal: np.ndarray
 
 
-# particles; below it one thread: two threads gain 1-16% for a run alone, but two runs at
-# once with two threads each on two cores ran 10x slower (docs/performance.md, session 10)
+# particles; below it one thread: two threads gained 1-16% for a run alone (the quick start,
+# an explicit Zhou run), but two runs at once with two threads each on two cores ran 10x
+# slower (docs/performance.md, session 10)
 AUTO_SERIAL_BELOW = 20_000
 
 
