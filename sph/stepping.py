@@ -190,7 +190,7 @@ class Stepper:
         C dx / U_max), within the viscous limit dt <= dx^2 / (8 nu_eff) unless
         numerics.viscous_step = "implicit", and within the scene's bounds."""
         n = self.scene.numerics
-        u_max = float(np.max(lengths(state.velocity[self.fluid]), initial=0.0))
+        u_max = float(np.max(lengths(state.velocity), where=self.fluid, initial=0.0))
         u_lid = abs(self.scene.tank.lid_velocity)
         startup = self.startup_speed if n.startup_time is None or state.time < n.startup_time else 0.0
         speed = max(u_max, startup, u_lid)
@@ -270,8 +270,9 @@ class Stepper:
         held = None
         if sc.physics.wall_guard:
             u, held, target = self._guard(r_n, u_n, u, dt)
-        r = r_n.copy()
-        r[self.fluid] = r_n[self.fluid] + 0.5 * dt * (u_n[self.fluid] + u[self.fluid])
+        # (np.where, not r[fluid] = ...: selecting most rows of an (N, 2) array by a mask
+        # costs 5x the arithmetic, 7.5 ms a pass at 10^5 particles)
+        r = np.where(self.fluid[:, None], r_n + 0.5 * dt * (u_n + u), r_n)
         if held is not None:
             r[held] = target[held]
         return p, u, r, info
