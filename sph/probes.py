@@ -101,6 +101,7 @@ class ProbeState:
     kernel: str = "quadratic"
     # derived once per state
     is_fluid: np.ndarray = field(init=False, repr=False, compare=False)
+    fluid_positions: np.ndarray = field(init=False, repr=False, compare=False)  # (np.take: 10x a[mask])
 
     def __post_init__(self):
         put = object.__setattr__
@@ -132,6 +133,7 @@ class ProbeState:
         put(self, "h", h)
         kernel_code(self.kernel)  # ValueError naming the allowed kernels
         put(self, "is_fluid", self.kind == FLUID)
+        put(self, "fluid_positions", np.take(pos, np.flatnonzero(self.is_fluid), axis=0))
 
 
 # --------------------------------------------------------------------------- #
@@ -146,7 +148,7 @@ def _front(probe, s: ProbeState) -> float:
 
 def _height(probe, s: ProbeState) -> float:
     x0 = _required(probe, "x")
-    fpos = s.positions[s.is_fluid]
+    fpos = s.fluid_positions
     half = 0.5 * s.dx
     dist = np.abs(fpos[:, 0] - x0)
     cand = fpos[dist <= half + BAND_TOLERANCE * s.dx]

@@ -130,6 +130,11 @@ class Stepper:
                                           scene.tank.height, n.h, n.h_over_dx)
         self.kind = particles.kind
         self.fluid = particles.kind == FLUID
+        # the fluid rows as indices: np.take(a, rows, axis=0) copies them 5-10x faster than
+        # a[mask] (5 us against 60 us at 5,646 particles, 0.14 against 1.1 ms at 10^5), and
+        # the flat indices of their (x, y) entries write them back as fast
+        self.fluid_rows = np.flatnonzero(self.fluid)
+        self.fluid_entries = (2 * self.fluid_rows[:, None] + np.arange(2)).ravel()
         self.wall = particles.kind == WALL
         self.normals = particles.normals
         self.volumes = particles.volumes
@@ -196,7 +201,7 @@ class Stepper:
         speed = max(u_max, startup, u_lid)
         dt = n.courant * self.dx / speed if speed > 0 else np.inf
         if self.viscous and not self.implicit_viscous:  # the implicit viscous step has no limit
-            nu = effective_viscosity(state.velocity[self.fluid], self.scene.fluid.viscosity,
+            nu = effective_viscosity(np.take(state.velocity, self.fluid_rows, axis=0), self.scene.fluid.viscosity,
                                      self.scene.physics.artificial_viscosity, self.dx)
             nu_max = float(np.max(nu, initial=0.0))
             if nu_max > 0:
@@ -370,15 +375,16 @@ class Stepper:
     # --- the step ---------------------------------------------------------------
     def _pack(self, r, u, dt):
         """Fluid positions and velocities as one vector, in units of dx (u by dt/dx)."""
-        f = self.fluid
-        return np.concatenate([(r[f] / self.dx).ravel(), (u[f] * (dt / self.dx)).ravel()])
+        rows = self.fluid_rows
+        return np.concatenate([(np.take(r, rows, axis=0) / self.dx).ravel(),
+                               (np.take(u, rows, axis=0) * (dt / self.dx)).ravel()])
 
     def _unpack(self, x, r_like, u_like, dt):
-        f = self.fluid
-        m = 2 * int(f.sum())
+        entries = self.fluid_entries
+        m = entries.size
         r, u = r_like.copy(), u_like.copy()
-        r[f] = x[:m].reshape(-1, 2) * self.dx
-        u[f] = x[m:].reshape(-1, 2) * (self.dx / dt)
+        r.reshape(-1)[entries] = x[:m] * self.dx
+        u.reshape(-1)[entries] = x[m:] * (self.dx / dt)
         return r, u
 
     def step(self, state, dt, geom=None):
