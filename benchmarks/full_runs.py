@@ -31,6 +31,9 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from sph.scene import SceneError, load_scene
+from sph.stepping import threads_per_run
+
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_RESOLUTION = ["numerics.dx=0.0118"]
 CONFIGS = [
@@ -46,23 +49,15 @@ def parse_config(text):
     return label.strip(), sets.split()
 
 
-def pinned_threads(sets, workers, cores=None):
-    """The settings of one configuration run ``workers`` at once: numerics.threads=1
-    added unless they set it (as `sph sweep` does), ValueError when the threads of the
-    runs at once (a threads value times ``workers``) would exceed the cores. numba's
-    threads wait for each other at every parallel loop, so an oversubscribed machine
-    runs each several times slower."""
+def pinned_threads(scene, sets, workers, cores=None):
+    """The settings of one configuration run ``workers`` at once: numerics.threads as
+    sph.stepping.threads_per_run gives it (1 unless they set it; ValueError for more
+    threads at once than cores). The scene is read with the settings, so a bad one
+    stops the batch before any run (SceneError)."""
     if workers <= 1:
         return list(sets)
-    cores = (os.cpu_count() or 1) if cores is None else cores
-    given = [s.partition("=")[2] for s in sets if s.partition("=")[0].strip() == "numerics.threads"]
-    if not given:
-        return [*sets, "numerics.threads=1"]
-    threads = int(given[-1].strip().strip("\"'"))
-    if threads == 0 or threads * workers > cores:
-        raise ValueError(f"numerics.threads = {threads} with --workers {workers}: more threads at once than the "
-                         f"{cores} cores (give numerics.threads <= {max(cores // workers, 1)}, or --workers 1)")
-    return list(sets)
+    requested = load_scene(scene, overrides=sets).numerics.threads
+    return [*sets, f"numerics.threads={threads_per_run(requested, workers, cores)}"]
 
 
 def source_hash(root=ROOT):
@@ -133,8 +128,8 @@ def main():
     for i, (label, sets) in enumerate(configs):
         out = Path(args.out) / f"{i:02d}"
         try:
-            jobs.append((label, pinned_threads([*common, *sets], args.workers), out))
-        except ValueError as exc:
+            jobs.append((label, pinned_threads(args.scene, [*common, *sets], args.workers), out))
+        except (ValueError, SceneError) as exc:
             ap.error(f"--config {label!r}: {exc}")
     source = source_hash()  # every run checks that it runs this code (edits during a batch)
     with ThreadPoolExecutor(args.workers) as pool:

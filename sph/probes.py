@@ -101,7 +101,7 @@ class ProbeState:
     kernel: str = "quadratic"
     # derived once per state
     is_fluid: np.ndarray = field(init=False, repr=False, compare=False)
-    fluid_positions: np.ndarray = field(init=False, repr=False, compare=False)  # (np.take: 10x a[mask])
+    fluid_positions: np.ndarray = field(init=False, repr=False, compare=False)  # front, height (np.take: 10x a[mask])
 
     def __post_init__(self):
         put = object.__setattr__
@@ -142,7 +142,7 @@ class ProbeState:
 
 
 def _front(probe, s: ProbeState) -> float:
-    x = s.positions[s.is_fluid, 0]
+    x = s.fluid_positions[:, 0]
     return float(x.max()) if x.size else float("nan")
 
 

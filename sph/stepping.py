@@ -22,6 +22,7 @@ rows, is spread as a uniform divergence over the fluid instead of draining throu
 The implicit scheme repeats it, under-relaxing p, u and r, until
 max|p^{k+1} - p^k| < tolerance * rho g H.
 """
+import os
 import time
 from dataclasses import dataclass
 
@@ -112,6 +113,26 @@ def configure_threads(n_particles, requested=0):
         count = 1 if n_particles < AUTO_SERIAL_BELOW else numba.config.NUMBA_NUM_THREADS
     numba.set_num_threads(count)
     return count
+
+
+def threads_per_run(requested, runs_at_once, cores=None):
+    """numerics.threads for each of ``runs_at_once`` runs sharing ``cores`` cores (this
+    machine's by default; `sph sweep`'s local cluster, benchmarks/full_runs.py
+    --workers): ``requested``, or 1 where it is 0 (the solver's choice, which gives a
+    large run every core). ValueError when the requested threads of the runs at once
+    exceed the cores: numba's threads wait for each other at every parallel loop, and
+    two Zhou runs with two threads each on two cores took 10x as long
+    (docs/performance.md, session 10)."""
+    if runs_at_once <= 1:
+        return requested
+    cores = (os.cpu_count() or 1) if cores is None else cores
+    if requested == 0:
+        return 1
+    if requested * runs_at_once > cores:
+        raise ValueError(f"numerics.threads = {requested} for {runs_at_once} runs at once: more threads than the "
+                         f"{cores} cores (give numerics.threads <= {max(cores // runs_at_once, 1)}, or fewer "
+                         f"runs at once)")
+    return requested
 
 
 class Stepper:

@@ -3,7 +3,9 @@
     sph sweep SCENE --grid numerics.dx=0.0057,0.0038 --grid numerics.scheme=implicit,explicit --out DIR
 
 Each combination is a normal ``sph run`` (:func:`sph.simulation.run`, one numba
-thread unless the grid sets ``numerics.threads``) in ``DIR/<run name>``, the name
+thread unless the grid sets ``numerics.threads``; on the local cluster a grid whose
+runs at once would take more threads than cores is refused before any run:
+:func:`sph.stepping.threads_per_run`) in ``DIR/<run name>``, the name
 made from the overrides (``numerics.dx=0.0057__numerics.scheme=explicit``).
 ``DIR/sweep.csv`` gets one row per run as it finishes: the run name, one column per
 grid key, status, wall_clock_s, steps, iterations_per_step, final_time, the error
@@ -337,6 +339,11 @@ def write_pareto(rows, path, keys=(), title=""):
 # --------------------------------------------------------------------------- #
 
 
+def _local_workers(workers, n_runs):
+    """The local cluster's size: --workers (default one per core), at most one per run."""
+    return min(workers or os.cpu_count() or 1, n_runs)
+
+
 def _client(workers, scheduler, n_runs):
     from distributed import Client, LocalCluster
 
@@ -345,7 +352,7 @@ def _client(workers, scheduler, n_runs):
             return Client(scheduler), None
         except OSError as exc:  # refused, unknown host, timed out
             raise SweepError(f"--scheduler {scheduler}: cannot connect: {exc}") from None
-    n = min(workers or os.cpu_count() or 1, n_runs)
+    n = _local_workers(workers, n_runs)
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster), cluster
 
@@ -366,11 +373,19 @@ def sweep(scene_path, grid_texts, out_dir, workers=None, scheduler=None, log=_sa
     scenes = validate(scene_path, combos)
     names = [run_name(c) for c in combos]
     out = Path(out_dir).resolve()
-    out.mkdir(parents=True, exist_ok=True)
     rows = read_rows(out / CSV_NAME)
     pending = set(runs_to_do(names, rows))
     todo = [i for i, n in enumerate(names) if n in pending]
     log(f"{scenes[0].name}: {len(names)} runs, {len(names) - len(todo)} already done, {len(todo)} to run")
+    if todo and scheduler is None:  # the runs at once share this machine's cores
+        from .stepping import threads_per_run
+
+        for i in todo:
+            try:
+                threads_per_run(scenes[i].numerics.threads, _local_workers(workers, len(todo)))
+            except ValueError as exc:
+                raise SweepError(f"--grid {', '.join(overrides(combos[i]))}: {exc}") from None
+    out.mkdir(parents=True, exist_ok=True)
     if todo:
         client, cluster = _client(workers, scheduler, len(todo))
         try:

@@ -20,12 +20,14 @@ def test_a_run_does_not_start_when_the_sources_changed_since_the_batch_started(t
     assert summary["status"] == bench.SOURCE_CHANGED and not out.exists()
 
 
-def test_runs_at_once_get_one_thread_each_and_never_more_threads_than_cores():
+def test_runs_at_once_get_one_thread_each_and_a_bad_config_stops_the_batch():
     bench = load("full_runs.py", "full_runs")
+    scene = ROOT / "cases" / "zhou_1999.toml"
     sets = ["numerics.dx=0.0118"]
-    assert bench.pinned_threads(sets, 1, cores=2) == sets  # one run: the solver's choice
-    assert bench.pinned_threads(sets, 2, cores=2) == [*sets, "numerics.threads=1"]
-    assert bench.pinned_threads([*sets, "numerics.threads=2"], 2, cores=4) == [*sets, "numerics.threads=2"]
-    for threads in (2, 0):  # 0: numba's default, all cores
-        with pytest.raises(ValueError, match=f"numerics.threads = {threads} with --workers 2"):
-            bench.pinned_threads([*sets, f"numerics.threads={threads}"], 2, cores=2)
+    assert bench.pinned_threads(scene, sets, 1, cores=2) == sets  # one run: the solver's choice
+    assert bench.pinned_threads(scene, sets, 2, cores=2) == [*sets, "numerics.threads=1"]
+    assert bench.pinned_threads(scene, [*sets, "numerics.threads=2"], 2, cores=4)[-1] == "numerics.threads=2"
+    with pytest.raises(ValueError, match="numerics.threads = 2 for 2 runs at once"):
+        bench.pinned_threads(scene, [*sets, "numerics.threads=2"], 2, cores=2)
+    with pytest.raises(bench.SceneError, match="numerics.threads"):
+        bench.pinned_threads(scene, [*sets, "numerics.threads=-1"], 2, cores=2)

@@ -2,6 +2,7 @@
 sweep through a real local Dask cluster."""
 import csv
 import math
+import os
 import re
 from pathlib import Path
 
@@ -110,6 +111,15 @@ def test_a_bad_grid_exits_2_before_any_work(tmp_path, capsys, grid, key):
     assert main(["sweep", SCENE, "--grid", grid, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert key in err and "--grid" in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_more_threads_at_once_than_cores_exits_2_before_any_work(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    out = tmp_path / "sweep"
+    assert main(["sweep", SCENE, "--grid", "numerics.threads=1,2", "--workers", "2", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--grid numerics.threads=2" in err and "more threads than the 2 cores" in err
     assert not out.exists()
 
 
