@@ -120,7 +120,8 @@ def build_operators(nb, volumes, scheme="consistent", weight="paper", kernel="qu
     (kernel_values: see :func:`pair_weights`)."""
     _check_choice("scheme", scheme, SCHEMES)
     volumes = np.ascontiguousarray(volumes, dtype=np.float64)
-    _, dw, phi = pair_weights(nb, kernel, weight, kernel_values)
+    _check_choice("weight", weight, WEIGHTS)
+    w, dw = _kernel_arrays(nb.r, nb.h, kernel_code(kernel)) if kernel_values is None else kernel_values
     m, n = nb.n_pairs, nb.n
     g = np.empty((m, 2))
     psi = np.empty(m)
@@ -132,8 +133,9 @@ def build_operators(nb, volumes, scheme="consistent", weight="paper", kernel="qu
     B2 = np.empty((n, 2, 2))
     valid = np.empty(n, dtype=np.bool_)
     valid_gradient = np.empty(n, dtype=np.bool_)
+    # phi_ij from W_ij or dW/dr in the sweeps themselves (_phi): one array fewer to write and read
     _consistent_coefficients(
-        nb.offsets, nb.indices, nb.r, nb.e, volumes, phi,
+        nb.offsets, nb.indices, nb.r, nb.e, volumes, w if weight == "paper" else dw, weight == "paper",
         B1_TOLERANCE, B2_TOLERANCE, B1, B2, g, psi, valid, valid_gradient,
     )
     return Operators(nb, g, psi, valid, valid_gradient, B1, B2)
@@ -155,63 +157,79 @@ def _det3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
             + a02 * (a10 * a21 - a11 * a20))
 
 
+@njit(cache=True, inline="always")
+def _phi(kw, r, k, per_r):
+    """phi_ij of pair k: W_ij / r_ij (0 at r = 0) from kw = W with per_r (the paper's
+    weight, as _paper_weight), else kw = dW/dr itself."""
+    if not per_r:
+        return kw[k]
+    return kw[k] / r[k] if r[k] > 0.0 else 0.0
+
+
 @njit(cache=True, parallel=True)
-def _consistent_coefficients(offsets, indices, r, e, volumes, phi, tol1, tol2,
+def _consistent_coefficients(offsets, indices, r, e, volumes, kw, per_r, tol1, tol2,
                              B1, B2, g, psi, valid, valid_gradient):
-    # scalars only inside the particle loop: a small array allocated per particle in a
-    # parallel loop costs as much as the arithmetic
+    # One sweep of a row's pairs gathers every sum; a second writes g and psi. With
+    # w = V_j phi_ij, q = (ex ex, ex ey, ey ey) and c = (ex^3, ex^2 ey, ex ey^2, ey^3):
+    #   A = sum w r e e (a: xx, xy, yy),  T[l, cd] = sum w r^2 e_l q_cd (t: c),
+    #   S[ab, m] = sum w q_ab e_m (s: c),  R[ab, cd] = sum w r q_ab q_cd (u: quartics),
+    # and M[ab, cd] = R[ab, cd] + sum_l (B1 S[ab, :])_l T[l, cd], a = 2 sum w (e.B2.e) e
+    # = 2 B2 : S: M and a without the sweeps over the pairs that need B1 and B2 first.
+    # Scalars only inside the particle loop: a small array allocated per particle in a
+    # parallel loop costs as much as the arithmetic. A pair at zero distance has e = 0
+    # and adds nothing.
     n = offsets.shape[0] - 1
     for i in prange(n):
         lo, hi = offsets[i], offsets[i + 1]
-        # A = sum V phi r e e;  T[l, cd] = sum V phi r^2 e_l q_cd, q = (xx, xy, yy)
-        a00 = a01 = a11 = 0.0
-        t00 = t01 = t02 = t10 = t11 = t12 = 0.0
+        a0 = a1 = a2 = 0.0
+        t0 = t1 = t2 = t3 = 0.0
+        s0 = s1 = s2 = s3 = 0.0
+        u0 = u1 = u2 = u3 = u4 = 0.0
         for k in range(lo, hi):
-            if r[k] == 0.0:
-                continue
-            w = volumes[indices[k]] * phi[k]
+            w = volumes[indices[k]] * _phi(kw, r, k, per_r)
             ex, ey = e[k, 0], e[k, 1]
-            a00 += w * r[k] * ex * ex
-            a01 += w * r[k] * ex * ey
-            a11 += w * r[k] * ey * ey
-            w2 = w * r[k] * r[k]
-            q0, q1, q2 = ex * ex, ex * ey, ey * ey
-            t00 += w2 * ex * q0
-            t01 += w2 * ex * q1
-            t02 += w2 * ex * q2
-            t10 += w2 * ey * q0
-            t11 += w2 * ey * q1
-            t12 += w2 * ey * q2
-        det_a = a00 * a11 - a01 * a01
-        half_trace = 0.5 * (a00 + a11)
+            wr = w * r[k]
+            wrr = wr * r[k]
+            xx, xy, yy = ex * ex, ex * ey, ey * ey
+            c0, c1, c2, c3 = xx * ex, xx * ey, xy * ey, yy * ey
+            a0 += wr * xx
+            a1 += wr * xy
+            a2 += wr * yy
+            t0 += wrr * c0
+            t1 += wrr * c1
+            t2 += wrr * c2
+            t3 += wrr * c3
+            s0 += w * c0
+            s1 += w * c1
+            s2 += w * c2
+            s3 += w * c3
+            u0 += wr * xx * xx
+            u1 += wr * xx * xy
+            u2 += wr * xx * yy
+            u3 += wr * xy * yy
+            u4 += wr * yy * yy
+        det_a = a0 * a2 - a1 * a1
+        half_trace = 0.5 * (a0 + a2)
         ok = abs(det_a) > tol1 * half_trace * half_trace and half_trace != 0.0
         b00 = b01 = b11 = np.nan
         valid_gradient[i] = ok
-        if ok:
-            b00, b01, b11 = -a11 / det_a, a01 / det_a, -a00 / det_a
-        # M[ab, cd] = sum V phi q_ab (r q_cd + (B1 e) . T[:, cd])
         m00 = m01 = m02 = m10 = m11 = m12 = m20 = m21 = m22 = 0.0
         if ok:
-            for k in range(lo, hi):
-                if r[k] == 0.0:
-                    continue
-                w = volumes[indices[k]] * phi[k]
-                ex, ey = e[k, 0], e[k, 1]
-                v0 = b00 * ex + b01 * ey
-                v1 = b01 * ex + b11 * ey
-                q0, q1, q2 = ex * ex, ex * ey, ey * ey
-                x0 = r[k] * q0 + v0 * t00 + v1 * t10
-                x1 = r[k] * q1 + v0 * t01 + v1 * t11
-                x2 = r[k] * q2 + v0 * t02 + v1 * t12
-                m00 += w * q0 * x0
-                m01 += w * q0 * x1
-                m02 += w * q0 * x2
-                m10 += w * q1 * x0
-                m11 += w * q1 * x1
-                m12 += w * q1 * x2
-                m20 += w * q2 * x0
-                m21 += w * q2 * x1
-                m22 += w * q2 * x2
+            b00, b01, b11 = -a2 / det_a, a1 / det_a, -a0 / det_a
+            # T[x, :] = (t0, t1, t2), T[y, :] = (t1, t2, t3); S[xx, :] = (s0, s1),
+            # S[xy, :] = (s1, s2), S[yy, :] = (s2, s3); P[ab, l] = (B1 S[ab, :])_l
+            p00, p01 = b00 * s0 + b01 * s1, b01 * s0 + b11 * s1
+            p10, p11 = b00 * s1 + b01 * s2, b01 * s1 + b11 * s2
+            p20, p21 = b00 * s2 + b01 * s3, b01 * s2 + b11 * s3
+            m00 = u0 + p00 * t0 + p01 * t1
+            m01 = u1 + p00 * t1 + p01 * t2
+            m02 = u2 + p00 * t2 + p01 * t3
+            m10 = u1 + p10 * t0 + p11 * t1
+            m11 = u2 + p10 * t1 + p11 * t2
+            m12 = u3 + p10 * t2 + p11 * t3
+            m20 = u2 + p20 * t0 + p21 * t1
+            m21 = u3 + p20 * t1 + p21 * t2
+            m22 = u4 + p20 * t2 + p21 * t3
         # B2_xx M[xx,cd] + 2 B2_xy M[xy,cd] + B2_yy M[yy,cd] = delta_cd, cd = xx, xy, yy:
         # the 3 x 3 system C b2 = (1, 0, 1), row cd = (M[xx,cd], 2 M[xy,cd], M[yy,cd])
         det_c = _det3(m00, 2.0 * m10, m20, m01, 2.0 * m11, m21, m02, 2.0 * m12, m22)
@@ -227,27 +245,20 @@ def _consistent_coefficients(offsets, indices, r, e, volumes, phi, tol1, tol2,
         B1[i, 0, 0], B1[i, 0, 1], B1[i, 1, 0], B1[i, 1, 1] = b00, b01, b01, b11
         B2[i, 0, 0], B2[i, 0, 1], B2[i, 1, 0], B2[i, 1, 1] = c00, c01, c01, c11
         # g = V phi B1 e;  s = 2 V phi e.B2.e;  a = sum s e;  psi = s/r + V phi a.B1.e
-        s0 = s1 = 0.0
-        for k in range(lo, hi):
-            if r[k] == 0.0:
-                continue
-            w = volumes[indices[k]] * phi[k]
-            ex, ey = e[k, 0], e[k, 1]
-            s = 2.0 * w * (c00 * ex * ex + 2.0 * c01 * ex * ey + c11 * ey * ey)
-            s0 += s * ex
-            s1 += s * ey
+        ax = 2.0 * (c00 * s0 + 2.0 * c01 * s1 + c11 * s2)
+        ay = 2.0 * (c00 * s1 + 2.0 * c01 * s2 + c11 * s3)
         for k in range(lo, hi):
             if r[k] == 0.0:
                 g[k, 0] = g[k, 1] = psi[k] = 0.0
                 continue
-            w = volumes[indices[k]] * phi[k]
+            w = volumes[indices[k]] * _phi(kw, r, k, per_r)
             ex, ey = e[k, 0], e[k, 1]
             v0 = b00 * ex + b01 * ey
             v1 = b01 * ex + b11 * ey
             g[k, 0] = w * v0
             g[k, 1] = w * v1
             s = 2.0 * w * (c00 * ex * ex + 2.0 * c01 * ex * ey + c11 * ey * ey)
-            psi[k] = s / r[k] + w * (s0 * v0 + s1 * v1)  # NaN where B2 is singular
+            psi[k] = s / r[k] + w * (ax * v0 + ay * v1)  # NaN where B2 is singular
 
 
 @njit(cache=True, parallel=True)

@@ -61,6 +61,30 @@ def test_exact_at_a_free_surface_and_next_to_a_wall_line():
     assert np.max(np.abs(L[defined] - lap)) <= TOL * lap
 
 
+@pytest.mark.parametrize("weight", WEIGHTS)
+def test_a_pair_at_zero_distance_adds_nothing(weight):
+    # two particles at one point: the pair between them has no direction; its
+    # coefficients are 0 and the rest of each support keeps every operator exact
+    # (with "fm11" phi = dW/dr(0) is not 0, so only e = 0 keeps it out of the sums)
+    pos, V, dx = block(12, perturbation=0.2, seed=5)
+    centre = 6 * 12 + 6
+    pos = np.vstack([pos, pos[centre]])
+    V = np.append(V, V[0])
+    h = 2.5 * dx
+    nb = find_neighbours(pos, h)
+    ops = build_operators(nb, V, weight=weight)
+    zero = nb.r == 0.0
+    assert zero.sum() == 2
+    assert np.all(ops.g[zero] == 0.0) and np.all(ops.psi[zero] == 0.0)
+    x, y = pos.T
+    f, grad = linear(x, y)
+    q, lap = quadratic(x, y)
+    for i in (centre, len(pos) - 1):
+        assert ops.valid[i]
+        assert np.max(np.abs(ops.gradient(f)[i] - grad)) <= TOL * np.linalg.norm(grad)
+        assert abs(ops.laplacian(q)[i] - lap) <= TOL * abs(lap)
+
+
 def consistent_twin(pos, V, h, f, weight):
     """Plain numpy transcription of METHOD.md section 3 (Delta form, dense solves)."""
     nb = find_neighbours(pos, h)
