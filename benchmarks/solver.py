@@ -316,25 +316,39 @@ def main():
         return
     import sph
 
+    print(_machine_line(), flush=True)
     here = Path(sph.__file__).resolve().parent
     if here != ROOT / "sph" and not args.versions:  # e.g. a copied tree timing the installed sph
         print(f"note: timing the sph in {here}, not {ROOT / 'sph'} beside this script "
               f"(PYTHONPATH={ROOT} times that one)", file=sys.stderr)
     if args.versions:
         versions(args.scene, args.set, args.versions, 50 if args.steps is None else args.steps, args.warmup, args.repeats)
+        print(_machine_line())
         return
     if args.compare:
         configs = [(label.strip(), extra.split()) for label, _, extra in (c.partition(":") for c in args.compare)]
         compare(args.scene, args.set, configs, 50 if args.steps is None else args.steps, args.warmup, args.repeats)
+        print(_machine_line())
         return
     if args.scaling:
         scaling([int(float(x)) for x in args.scaling.split(",")], args.set, 5 if args.steps is None else args.steps)
+        print(_machine_line())
         return
     rows = []
     for scheme, extra in SCHEMES:
         scene = load_scene(args.scene, overrides=[*args.set, *extra])
         rows.append((scheme, measure(scene, 50 if args.steps is None else args.steps, args.warmup)))
     table(rows)
+    print(_machine_line())
+
+
+def _machine_line():
+    """benchmarks/timing.py's reference timings, measured now (the machine's speed
+    varies by the hour: tables compare through it)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from timing import machine_line
+
+    return machine_line()
 
 
 if __name__ == "__main__":

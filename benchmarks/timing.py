@@ -12,3 +12,64 @@ def median_time(fn, repeats):
         out = fn()
         times.append(time.perf_counter() - t)
     return float(np.median(times)), out
+
+
+# --- the machine's speed this hour ---------------------------------------------
+# Shared machines run the same code 20-75% slower in some hours than in others
+# (docs/performance.md); timings from different hours compare only through a
+# reference measured with them. Two references: a serial chain of dependent
+# floating-point operations (the clock and the core), and a streamed triad over
+# arrays far larger than the caches (memory bandwidth).
+
+def _kernels():
+    """(chain, triad), compiled on first use (not cached: a fraction of a second)."""
+    if not _KERNELS:
+        from numba import njit, prange
+
+        @njit
+        def chain(n, a, b):
+            x = 0.5
+            for _ in range(n):
+                x = x * a + b  # each step waits for the last: latency, not throughput
+            return x
+
+        @njit(parallel=True)
+        def triad(a, b, c, s):
+            for i in prange(a.shape[0]):
+                a[i] = b[i] + s * c[i]
+
+        _KERNELS.extend((chain, triad))
+    return _KERNELS
+
+
+_KERNELS = []
+
+
+def machine_speed(threads=None, repeats=5, chain_steps=20_000_000, elements=40_000_000):
+    """{"chain_ns": ns per dependent multiply-add, "triad_GBs": GB/s of a = b + s c
+    (24 bytes per element; 320 MB arrays by default) on ``threads`` numba threads
+    (default: the current setting)}; medians of ``repeats``."""
+    import numba
+
+    chain, triad = _kernels()
+    before = numba.get_num_threads()
+    if threads is not None:
+        numba.set_num_threads(threads)
+    try:
+        n_chain, n = chain_steps, elements
+        a, b, c = np.empty(n), np.ones(n), np.ones(n)
+        chain(10, 0.999, 1e-3), triad(a[:10], b[:10], c[:10], 2.0)  # compile or load
+        t_chain, _ = median_time(lambda: chain(n_chain, 0.999, 1e-3), repeats)
+        t_triad, _ = median_time(lambda: triad(a, b, c, 2.0), repeats)
+    finally:
+        numba.set_num_threads(before)
+    return {"chain_ns": 1e9 * t_chain / n_chain, "triad_GBs": 24 * n / t_triad / 1e9,
+            "threads": threads or before}
+
+
+def machine_line(threads=None):
+    """One line for a benchmark's output: the references above, measured now."""
+    m = machine_speed(threads)
+    return (f"machine now: {m['chain_ns']:.2f} ns per dependent multiply-add, triad {m['triad_GBs']:.1f} GB/s "
+            f"on {m['threads']} thread(s) (benchmarks/timing.py machine_speed: compare tables of different "
+            f"hours through these)")
