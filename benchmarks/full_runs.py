@@ -134,7 +134,7 @@ def main():
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from timing import machine_line
 
-    before = machine_line(1)  # the machine's speed before and after the batch (it varies by the hour)
+    print(f"before the batch, {machine_line()}", flush=True)  # the machine's speed before and after it
     source = source_hash()  # every run checks that it runs this code (edits during a batch)
     with ThreadPoolExecutor(args.workers) as pool:
         results = list(pool.map(lambda j: run_one(args.scene, j[2], j[1], source), jobs))
@@ -154,7 +154,7 @@ def main():
         cells = [label, status, str(s.get("steps", "")), f"{s.get('iterations_mean', float('nan')):.2f}",
                  f"{wall:.0f}", f"{cpu:.0f}", *(f"{e[k]:.3f}" if k in e else "" for k in measures)]
         print("| " + " | ".join(cells) + " |", flush=True)
-    print(f"\nbefore the batch, {before}\nafter it, {machine_line(1)}")
+    print(f"\nafter the batch, {machine_line()}")
 
 
 if __name__ == "__main__":

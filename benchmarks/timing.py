@@ -19,7 +19,8 @@ def median_time(fn, repeats):
 # (docs/performance.md); timings from different hours compare only through a
 # reference measured with them. Two references: a serial chain of dependent
 # floating-point operations (the clock and the core), and a streamed triad over
-# arrays far larger than the caches (memory bandwidth).
+# arrays far larger than the caches (memory bandwidth). A rough guide: a run's mix of
+# work does not scale exactly with either.
 
 def _kernels():
     """(chain, triad), compiled on first use (not cached: a fraction of a second)."""
@@ -47,8 +48,9 @@ _KERNELS = []
 
 def machine_speed(threads=None, repeats=5, chain_steps=20_000_000, elements=40_000_000):
     """{"chain_ns": ns per dependent multiply-add, "triad_GBs": GB/s of a = b + s c
-    (24 bytes per element; 320 MB arrays by default) on ``threads`` numba threads
-    (default: the current setting)}; medians of ``repeats``."""
+    (24 bytes per element; by default three arrays of 320 MB, 960 MB in all, far beyond
+    the caches) on ``threads`` numba threads (default: the current setting)}; medians of
+    ``repeats``, after an untimed triad that touches every page."""
     import numba
 
     chain, triad = _kernels()
@@ -58,7 +60,7 @@ def machine_speed(threads=None, repeats=5, chain_steps=20_000_000, elements=40_0
     try:
         n_chain, n = chain_steps, elements
         a, b, c = np.empty(n), np.ones(n), np.ones(n)
-        chain(10, 0.999, 1e-3), triad(a[:10], b[:10], c[:10], 2.0)  # compile or load
+        chain(10, 0.999, 1e-3), triad(a, b, c, 2.0)  # compile, and the first touch of a's pages
         t_chain, _ = median_time(lambda: chain(n_chain, 0.999, 1e-3), repeats)
         t_triad, _ = median_time(lambda: triad(a, b, c, 2.0), repeats)
     finally:
@@ -67,9 +69,11 @@ def machine_speed(threads=None, repeats=5, chain_steps=20_000_000, elements=40_0
             "threads": threads or before}
 
 
-def machine_line(threads=None):
-    """One line for a benchmark's output: the references above, measured now."""
-    m = machine_speed(threads)
+def machine_line(threads=1, **sizes):
+    """One line for a benchmark's output: the references above, measured now on
+    ``threads`` threads (one by default, whatever the benchmark runs on, so that the
+    lines of every table compare); ``sizes``: see :func:`machine_speed`."""
+    m = machine_speed(threads, **sizes)
     return (f"machine now: {m['chain_ns']:.2f} ns per dependent multiply-add, triad {m['triad_GBs']:.1f} GB/s "
             f"on {m['threads']} thread(s) (benchmarks/timing.py machine_speed: compare tables of different "
             f"hours through these)")

@@ -1,6 +1,6 @@
 """glibc's malloc and the solver's large, short-lived arrays.
 
-A pass allocates its pair arrays (indices, r, e, W, dW/dr, phi, g, psi: 19-20 pairs
+A pass allocates its pair arrays (indices, r, e, W, dW/dr, g, psi: 19-20 pairs
 per particle) and the pressure system, and frees them at the end of the pass; the
 next pass asks for the same sizes again. glibc serves a block above its mmap
 threshold (128 kB, raised to the size of each freed mapped block up to 32 MB) with a

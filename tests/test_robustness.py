@@ -71,19 +71,18 @@ def test_each_blow_up_cause_stops_the_run_naming_the_particle(tmp_path, monkeypa
     assert (tmp_path / "checkpoint.npz").exists()
 
 
-def _default_sigint():
-    # a test run in the background of a non-interactive shell ignores SIGINT, and a
-    # child inherits that (Python then installs no KeyboardInterrupt): the run must
-    # see Ctrl-C as a terminal gives it
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 def _start(out, *extra):
-    return subprocess.Popen([sys.executable, "-X", "faulthandler", "-m", "sph.cli", "run", str(SCENE),
-                             "--out", str(out), "--quiet",
-                             "--set", "numerics.dx=0.0057", "--set", "numerics.end_time=0.06",
-                             "--set", "output.interval=0.005", "--set", "output.checkpoint_steps=7", *extra],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=_default_sigint)
+    # a test run in the background of a non-interactive shell ignores SIGINT, and a child
+    # inherits an ignored signal (Python then installs no KeyboardInterrupt); a handled
+    # one is reset to the default at exec: so the run sees Ctrl-C as a terminal gives it
+    args = [sys.executable, "-X", "faulthandler", "-m", "sph.cli", "run", str(SCENE), "--out", str(out), "--quiet",
+            "--set", "numerics.dx=0.0057", "--set", "numerics.end_time=0.06",
+            "--set", "output.interval=0.005", "--set", "output.checkpoint_steps=7", *extra]
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:  # (cwd: a core file of a run aborted by the test below stays in the test's folder)
+        return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=Path(out).parent)
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 def _wait_for_checkpoint(out, proc, timeout=120):
@@ -124,9 +123,12 @@ def test_ctrl_c_stops_cleanly(tmp_path):
         code = proc.wait(timeout=60)
     except subprocess.TimeoutExpired:  # what the run was doing (faulthandler: -X faulthandler)
         proc.send_signal(signal.SIGABRT)
-        proc.wait()
-        pytest.fail("the run did not stop within 60 s of SIGINT; where it was (stderr):\n"
-                    + proc.stderr.read().decode())
+        try:
+            _, err = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+        pytest.fail("the run did not stop within 60 s of SIGINT; where it was (stderr):\n" + err.decode())
     assert code == 130
     assert "interrupted" in proc.stderr.read().decode()
     summary = json.loads((tmp_path / "summary.json").read_text())
