@@ -321,24 +321,17 @@ def main():
     if here != ROOT / "sph" and not args.versions:  # e.g. a copied tree timing the installed sph
         print(f"note: timing the sph in {here}, not {ROOT / 'sph'} beside this script "
               f"(PYTHONPATH={ROOT} times that one)", file=sys.stderr)
+    steps = 50 if args.steps is None else args.steps
     if args.versions:
-        versions(args.scene, args.set, args.versions, 50 if args.steps is None else args.steps, args.warmup, args.repeats)
-        print(_machine_line())
-        return
-    if args.compare:
+        versions(args.scene, args.set, args.versions, steps, args.warmup, args.repeats)
+    elif args.compare:
         configs = [(label.strip(), extra.split()) for label, _, extra in (c.partition(":") for c in args.compare)]
-        compare(args.scene, args.set, configs, 50 if args.steps is None else args.steps, args.warmup, args.repeats)
-        print(_machine_line())
-        return
-    if args.scaling:
+        compare(args.scene, args.set, configs, steps, args.warmup, args.repeats)
+    elif args.scaling:
         scaling([int(float(x)) for x in args.scaling.split(",")], args.set, 5 if args.steps is None else args.steps)
-        print(_machine_line())
-        return
-    rows = []
-    for scheme, extra in SCHEMES:
-        scene = load_scene(args.scene, overrides=[*args.set, *extra])
-        rows.append((scheme, measure(scene, 50 if args.steps is None else args.steps, args.warmup)))
-    table(rows)
+    else:
+        table([(scheme, measure(load_scene(args.scene, overrides=[*args.set, *extra]), steps, args.warmup))
+               for scheme, extra in SCHEMES])
     print(_machine_line())
 
 

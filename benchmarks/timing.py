@@ -1,7 +1,8 @@
-"""Shared by the benchmark scripts: the median wall-clock of repeated calls."""
+"""Shared by the benchmark scripts: the median wall-clock of repeated calls, and the machine's speed now."""
 import time
 
 import numpy as np
+from numba import njit, prange
 
 
 def median_time(fn, repeats):
@@ -22,28 +23,18 @@ def median_time(fn, repeats):
 # arrays far larger than the caches (memory bandwidth). A rough guide: a run's mix of
 # work does not scale exactly with either.
 
-def _kernels():
-    """(chain, triad), compiled on first use (not cached: a fraction of a second)."""
-    if not _KERNELS:
-        from numba import njit, prange
-
-        @njit
-        def chain(n, a, b):
-            x = 0.5
-            for _ in range(n):
-                x = x * a + b  # each step waits for the last: latency, not throughput
-            return x
-
-        @njit(parallel=True)
-        def triad(a, b, c, s):
-            for i in prange(a.shape[0]):
-                a[i] = b[i] + s * c[i]
-
-        _KERNELS.extend((chain, triad))
-    return _KERNELS
+@njit
+def _chain(n, a, b):
+    x = 0.5
+    for _ in range(n):
+        x = x * a + b  # each step waits for the last: latency, not throughput
+    return x
 
 
-_KERNELS = []
+@njit(parallel=True)
+def _triad(a, b, c, s):
+    for i in prange(a.shape[0]):
+        a[i] = b[i] + s * c[i]
 
 
 def machine_speed(threads=None, repeats=5, chain_steps=20_000_000, elements=40_000_000):
@@ -53,7 +44,7 @@ def machine_speed(threads=None, repeats=5, chain_steps=20_000_000, elements=40_0
     ``repeats``, after an untimed triad that touches every page."""
     import numba
 
-    chain, triad = _kernels()
+    chain, triad = _chain, _triad
     before = numba.get_num_threads()
     if threads is not None:
         numba.set_num_threads(threads)
@@ -75,5 +66,4 @@ def machine_line(threads=1, **sizes):
     lines of every table compare); ``sizes``: see :func:`machine_speed`."""
     m = machine_speed(threads, **sizes)
     return (f"machine now: {m['chain_ns']:.2f} ns per dependent multiply-add, triad {m['triad_GBs']:.1f} GB/s "
-            f"on {m['threads']} thread(s) (benchmarks/timing.py machine_speed: compare tables of different "
-            f"hours through these)")
+            f"on {m['threads']} thread(s) (benchmarks/timing.py machine_speed)")

@@ -105,13 +105,21 @@ def pair_weights(nb, kernel="quadratic", weight="paper", kernel_values=None):
     return w, dw, _paper_weight(w, nb.r)
 
 
+@njit(cache=True, inline="always")
+def _phi(kw, r, k, per_r):
+    """phi_ij of pair k (the one definition): W_ij / r_ij (0 at r = 0) from kw = W with
+    per_r (the paper's weight), else kw = dW/dr itself (fm11)."""
+    if not per_r:
+        return kw[k]
+    return kw[k] / r[k] if r[k] > 0.0 else 0.0
+
+
 @njit(cache=True, parallel=True)
 def _paper_weight(w, r):
-    """phi_ij = W_ij / r_ij (0 at r = 0)."""
-    phi = np.zeros_like(w)
+    """phi_ij = W_ij / r_ij (0 at r = 0) of every pair (_phi)."""
+    phi = np.empty_like(w)
     for k in prange(w.shape[0]):
-        if r[k] > 0.0:
-            phi[k] = w[k] / r[k]
+        phi[k] = _phi(w, r, k, True)
     return phi
 
 
@@ -155,15 +163,6 @@ def _det3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     return (a00 * (a11 * a22 - a12 * a21)
             - a01 * (a10 * a22 - a12 * a20)
             + a02 * (a10 * a21 - a11 * a20))
-
-
-@njit(cache=True, inline="always")
-def _phi(kw, r, k, per_r):
-    """phi_ij of pair k: W_ij / r_ij (0 at r = 0) from kw = W with per_r (the paper's
-    weight, as _paper_weight), else kw = dW/dr itself."""
-    if not per_r:
-        return kw[k]
-    return kw[k] / r[k] if r[k] > 0.0 else 0.0
 
 
 @njit(cache=True, parallel=True)

@@ -10,7 +10,7 @@ def test_the_chain_is_the_recurrence_it_times():
     # x_{k+1} = a x_k + b from 0.5: the closed form after n steps (a chain whose start
     # is its own fixed point, x = 1 for a = 0.999999, b = 1e-6, ran in 56 us for 2e7
     # steps: the compiler had removed it)
-    chain, _ = timing._kernels()
+    chain = timing._chain
     a, b, n = 0.999, 1e-3, 1000
     expected = a**n * 0.5 + b * (1 - a**n) / (1 - a)
     assert math.isclose(chain(n, a, b), expected, rel_tol=1e-12)
