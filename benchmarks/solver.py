@@ -19,7 +19,11 @@ Table 2 (--scaling): a still tank of N particles (hydrostatic_tank.toml widened)
 --steps implicit steps (default 5 here) after two, the cost per particle and
 iteration of each phase: how the cost grows from 10^4 to 10^6 particles. A kept factor
 is rebuilt now and then (the builds column): a build in the window costs the solve
-column several times its application cost.
+column several times its application cost. Still water converges in one iteration a
+step, so the total is a whole step's cost; "of which the loop" is the implicit loop
+alone (its geometry and pass, StepReport.seconds): the iteration itself. The rest of
+a step comes once a step whatever its iterations: the closing geometry at r^{n+1}
+(the divergence, and the shift's geometry), the shift and the time step.
 
 Table 3 (--compare): settings side by side, each from the same developed state,
 alternating, medians: how one change was measured (docs/performance.md).
@@ -112,14 +116,18 @@ def phase_timers():
             setattr(module, attr, f)
 
 
-def advance(st, s, steps):
+def advance(st, s, steps, loop=None):
     """``steps`` steps as `sph run` takes them: shifted after the step, or the step's
-    geometry carried into the next one where that does not move the particles."""
+    geometry carried into the next one where that does not move the particles.
+    loop: a list to which each step's seconds in its implicit loop (geometries and
+    passes, StepReport.seconds) are appended."""
     its, sim = 0, 0.0
     geom = None
     for _ in range(steps):
         dt = st.time_step(s)
         s, rep = st.step(s, dt, geom)
+        if loop is not None and "closing" in rep.seconds:  # (trees before session 12 do not split it)
+            loop.append(rep.seconds["geometry"] + rep.seconds["pass"])
         if hasattr(st, "after_step"):
             s, geom = st.after_step(s, rep, dt)
         else:  # trees before session 8 (--versions)
@@ -137,15 +145,19 @@ def measure(scene, steps, warmup=100):
     s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
     s, _, _ = advance(st, s, max(warmup, 2))
     builds = st.preconditioner.get("builds", 0)
+    loop = []
     with phase_timers() as seconds:
         t0 = time.perf_counter()
-        s, its, sim = advance(st, s, steps)
+        s, its, sim = advance(st, s, steps, loop)
         wall = time.perf_counter() - t0
     builds = st.preconditioner.get("builds", 0) - builds
     per_it = {k: 1e3 * v / its for k, v in seconds.items()}
     per_it["rest"] = 1e3 * wall / its - sum(per_it.values())
     return {"fluid": int(st.fluid.sum()), "all": ps.n, "steps": steps, "iterations": its / steps,
             "ms_per_iteration": per_it, "us_per_particle_iteration": 1e6 * wall / its / ps.n,
+            # the implicit loop alone (its geometries and passes): what one more iteration costs;
+            # the rest of a step is its closing geometry at r^{n+1}, the shift and the time step
+            "loop_us_per_particle_iteration": 1e6 * sum(loop) / its / ps.n if loop else float("nan"),
             "wall_per_sim_s": wall / sim, "threads": threads, "t_start": s.time - sim,
             "builds_per_step": builds / steps}
 
@@ -174,8 +186,8 @@ def table(rows):
 def scaling(sizes, sets, steps=5):
     """Still tank of about N particles, implicit, ``steps`` steps after 2 warm-up steps."""
     print("\n| N particles | iterations/step | " + " | ".join(f"{k} [us/p/it]" for k in (*PHASES, "rest"))
-          + " | total [us/p/it] | threads | factor builds/step |")
-    print("|" + "---|" * (len(PHASES) + 6))
+          + " | total [us/p/it] | of which the loop [us/p/it] | threads | factor builds/step |")
+    print("|" + "---|" * (len(PHASES) + 7))
     for n in sizes:
         height = 0.5
         dx = height / 40
@@ -186,7 +198,8 @@ def scaling(sizes, sets, steps=5):
         r = measure(scene, steps, warmup=2)
         per_p = {k: 1e3 * v / r["all"] for k, v in r["ms_per_iteration"].items()}
         print(f"| {r['all']:.3g} | {r['iterations']:.1f} | " + " | ".join(f"{per_p[k]:.2f}" for k in (*PHASES, "rest"))
-              + f" | {r['us_per_particle_iteration']:.2f} | {r['threads']} | {r['builds_per_step']:.2f} |", flush=True)
+              + f" | {r['us_per_particle_iteration']:.2f} | {r['loop_us_per_particle_iteration']:.2f} | {r['threads']} | "
+              f"{r['builds_per_step']:.2f} |", flush=True)
 
 
 def compare(scene_path, sets, configs, steps, warmup, repeats):

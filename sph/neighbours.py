@@ -18,12 +18,17 @@ import numpy as np
 from numba import njit, prange
 
 
+# the pair lists' neighbour index: 4 bytes a pair less to stream in every pair sweep
+# than int64 (2^31 - 1 particles at most)
+INDEX = np.int32
+
+
 @dataclass(frozen=True)
 class Neighbours:
     """CSR neighbour lists: pairs of row i are offsets[i]:offsets[i+1]."""
 
     offsets: np.ndarray  # (N+1,) int64
-    indices: np.ndarray  # (M,) int64, j of each pair
+    indices: np.ndarray  # (M,) int32 (INDEX), j of each pair
     r: np.ndarray  # (M,) float64, r_ij
     e: np.ndarray  # (M, 2) float64, e_ij
     h: float
@@ -203,6 +208,8 @@ def _checked(positions, h, active):
     pos = np.ascontiguousarray(positions, dtype=np.float64)
     if pos.ndim != 2 or pos.shape[1] != 2:
         raise ValueError(f"positions: expected shape (N, 2), got {pos.shape}")
+    if pos.shape[0] > np.iinfo(INDEX).max:
+        raise ValueError(f"positions: at most {np.iinfo(INDEX).max} particles, got {pos.shape[0]}")
     if not np.all(np.isfinite(pos)):
         raise ValueError("positions: contain NaN or infinite values")
     if not (np.isfinite(h) and h > 0):
@@ -226,7 +233,7 @@ def find_pairs(positions, h, active=None, rows=None):
     counts = _count_pairs(pos, h, cell, start, order, nx, ny, rows)
     offsets = np.zeros(pos.shape[0] + 1, dtype=np.int64)
     np.cumsum(counts, out=offsets[1:])
-    indices = np.empty(int(offsets[-1]), dtype=np.int64)
+    indices = np.empty(int(offsets[-1]), dtype=INDEX)
     _fill_indices(pos, h, cell, start, order, nx, ny, rows, offsets, indices)
     # each row sorted by increasing j, so that the order of the sums over a row is
     # independent of how it was searched. Every active row filled (rows = active) makes
@@ -269,8 +276,11 @@ def _pair_geometry(offsets, indices, pos, r, e):
 
 
 @njit(cache=True, parallel=True)
-def _count_within(offsets, indices, pos, h, active, rows):
-    """Per row in ``rows`` of a candidate list: its active pairs closer than h at ``pos``."""
+def _count_within(offsets, indices, pos, h, active, rows, within):
+    """Per row in ``rows`` of a candidate list: its active pairs closer than h at
+    ``pos``; ``within`` (one flag per candidate) marks them for _fill_within.
+    (Storing the flags makes this loop 2x faster as well: it is no longer compiled
+    into gathers.)"""
     n = offsets.shape[0] - 1
     h2 = h * h
     counts = np.zeros(n, dtype=np.int64)
@@ -283,30 +293,45 @@ def _count_within(offsets, indices, pos, h, active, rows):
             j = indices[k]
             dx = xi - pos[j, 0]
             dy = yi - pos[j, 1]
-            m += active[j] & (dx * dx + dy * dy < h2)
+            keep = active[j] & (dx * dx + dy * dy < h2)
+            within[k] = keep
+            m += keep
         counts[i] = m
     return counts
 
 
 @njit(cache=True, parallel=True)
-def _fill_within(offsets, indices, pos, h, active, rows, new_offsets, new_indices, r, e):
-    """The pairs _count_within counts, in the candidates' order (r_ij, e_ij: _write_pair);
-    every candidate written at the next slot, as in _fill_indices."""
+def _fill_within(offsets, indices, pos, within, rows, new_offsets, new_indices, r, e):
+    """The pairs _count_within flagged, in the candidates' order (r_ij, e_ij: _write_pair)."""
     n = offsets.shape[0] - 1
-    h2 = h * h
     for i in prange(n):
         if not rows[i]:
             continue
-        m, end = new_offsets[i], new_offsets[i + 1]
+        m = new_offsets[i]
         xi, yi = pos[i, 0], pos[i, 1]
         for k in range(offsets[i], offsets[i + 1]):
-            j = indices[k]
-            dx = xi - pos[j, 0]
-            dy = yi - pos[j, 1]
-            d2 = dx * dx + dy * dy
-            if m < end:
-                _write_pair(m, j, dx, dy, d2, new_indices, r, e)
-            m += active[j] & (d2 < h2)
+            if within[k]:
+                j = indices[k]
+                dx = xi - pos[j, 0]
+                dy = yi - pos[j, 1]
+                _write_pair(m, j, dx, dy, dx * dx + dy * dy, new_indices, r, e)
+                m += 1
+
+
+@njit(cache=True, parallel=True)
+def _largest_move(pos, reference):
+    """(max_i |pos_i - reference_i|^2 over the finite ones, how many are not finite)."""
+    moved2 = 0.0
+    not_finite = 0
+    for i in prange(pos.shape[0]):
+        dx = pos[i, 0] - reference[i, 0]
+        dy = pos[i, 1] - reference[i, 1]
+        d2 = dx * dx + dy * dy
+        if np.isfinite(d2):
+            moved2 = max(moved2, d2)
+        else:
+            not_finite += 1
+    return moved2, not_finite
 
 
 class VerletList:
@@ -333,11 +358,11 @@ class VerletList:
         self.searches = 0
 
     def _valid(self, pos, h):
+        """Whether the candidates serve ``pos`` (finite, none moved too far) at h."""
         if self.candidates is None or self.h != h or self.reference.shape != pos.shape:
             return False
-        d = pos - self.reference
-        moved2 = np.max(np.einsum("ij,ij->i", d, d), initial=0.0)
-        return moved2 <= (0.5 * self.skin * (1.0 - self.MARGIN)) ** 2
+        moved2, not_finite = _largest_move(pos, self.reference)
+        return not_finite == 0 and moved2 <= (0.5 * self.skin * (1.0 - self.MARGIN)) ** 2
 
     def search(self, positions, h, active=None, rows=None):
         if self.skin == 0.0:
@@ -345,27 +370,26 @@ class VerletList:
         if not (np.isfinite(h) and h > 0):
             raise ValueError(f"h: must be a positive number, got {h!r}")
         pos = np.ascontiguousarray(positions, dtype=np.float64)
-        if not self._valid(pos, float(h)):  # (find_pairs checks the arguments)
+        if not self._valid(pos, float(h)):  # (find_pairs checks the arguments: NaN, infinities)
             self.candidates = find_pairs(pos, float(h) + self.skin)
             self.reference = pos.copy()
             self.h = float(h)
             self.searches += 1
-        elif not np.all(np.isfinite(pos)):
-            raise ValueError("positions: contain NaN or infinite values")
         n = pos.shape[0]
         active = np.ones(n, dtype=np.bool_) if active is None else np.ascontiguousarray(active, dtype=np.bool_)
         if active.shape != (n,):
             raise ValueError(f"active: expected shape ({n},), got {active.shape}")
         rows = _rows_mask(rows, active)
         c_offsets, c_indices = self.candidates
-        counts = _count_within(c_offsets, c_indices, pos, float(h), active, rows)
+        within = np.empty(c_indices.shape[0], dtype=np.bool_)
+        counts = _count_within(c_offsets, c_indices, pos, float(h), active, rows, within)
         offsets = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(counts, out=offsets[1:])
         m = int(offsets[-1])
-        indices = np.empty(m, dtype=np.int64)
+        indices = np.empty(m, dtype=INDEX)
         r = np.empty(m)
         e = np.empty((m, 2))
-        _fill_within(c_offsets, c_indices, pos, float(h), active, rows, offsets, indices, r, e)
+        _fill_within(c_offsets, c_indices, pos, within, rows, offsets, indices, r, e)
         return Neighbours(offsets, indices, r, e, float(h))
 
 

@@ -186,6 +186,7 @@ def _consistent_coefficients(offsets, indices, r, e, volumes, kw, per_r, tol1, t
         u0 = u1 = u2 = u3 = u4 = 0.0
         for k in range(lo, hi):
             w = volumes[indices[k]] * _phi(kw, r, k, per_r)
+            g[k, 0] = w  # kept for the second sweep (in the cache: a row's pairs are few)
             ex, ey = e[k, 0], e[k, 1]
             wr = w * r[k]
             wrr = wr * r[k]
@@ -250,7 +251,7 @@ def _consistent_coefficients(offsets, indices, r, e, volumes, kw, per_r, tol1, t
             if r[k] == 0.0:
                 g[k, 0] = g[k, 1] = psi[k] = 0.0
                 continue
-            w = volumes[indices[k]] * _phi(kw, r, k, per_r)
+            w = g[k, 0]  # V_j phi_ij, from the first sweep
             ex, ey = e[k, 0], e[k, 1]
             v0 = b00 * ex + b01 * ey
             v1 = b01 * ex + b11 * ey

@@ -41,11 +41,11 @@ class SolveInfo:
     preconditioner: str
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _row_lengths(offsets, indices, unknown, row_of, n_rows):
     n = offsets.shape[0] - 1
     lengths = np.zeros(n_rows, dtype=np.int64)
-    for i in range(n):
+    for i in prange(n):  # (row_of: distinct rows, so no two particles write one entry)
         if row_of[i] < 0:
             continue
         c = 1

@@ -72,7 +72,7 @@ class StepReport:
     gmres_iterations: int  # summed over the passes
     divergence: np.ndarray  # D(u^{n+1}) at r^{n+1}: before shifting, or after it (shift_geometry "pass")
     geometry: object  # at r^{n+1}, the same
-    seconds: dict
+    seconds: dict  # "geometry", "pass": the loop's (summed over its passes); "closing": the geometry at r^{n+1}
 
 
 def wall_velocity(particles, lid_velocity):
@@ -466,9 +466,10 @@ class Stepper:
         t0 = time.perf_counter()
         geom_new = self.geometry(new.positions)
         div = geom_new.ops.divergence(new.velocity)
-        t_geom += time.perf_counter() - t0
+        # seconds: the loop's geometries and passes (an iteration's cost), and the
+        # closing geometry at r^{n+1} with its divergence (once a step)
         report = StepReport(dt, k, change, gmres, div, geom_new,
-                            {"geometry": t_geom, "pass": t_solve})
+                            {"geometry": t_geom, "pass": t_solve, "closing": time.perf_counter() - t0})
         return new, report
 
     @property

@@ -1,6 +1,9 @@
-"""benchmarks/solver.py --versions: two source trees timed on one saved state."""
+"""benchmarks/solver.py --versions: two source trees timed on one saved state; the
+loop/step split of its tables."""
 import shutil
+import time
 
+import numpy as np
 import pytest
 
 from benchmark_modules import ROOT, load
@@ -32,3 +35,27 @@ def test_versions_runs_each_tree_and_compares_their_final_states(tmp_path, capsy
     assert [r[1] for r in rows] == [str(ROOT / "sph"), str(ROOT / "sph"), str(copy / "sph")]
     assert float(rows[1][4]) == 0.0 and float(rows[1][5]) == 0.0  # the same code repeats itself
     assert float(rows[2][4]) > 0.0  # the loosened solve gives another pressure
+
+
+def test_measure_splits_the_implicit_loop_from_the_rest_of_the_step():
+    """The loop column (the loop's geometries and passes, StepReport.seconds) is a part
+    of the whole step: positive, and below it by at least the closing geometry, which
+    every step builds once (timed by the step itself)."""
+    bench = load_solver_benchmark()
+    from sph.scene import load_scene
+
+    scene = load_scene(ROOT / "cases" / "martin_moyce_square.toml", overrides=["numerics.dx=0.0057"])
+    r = bench.measure(scene, steps=3, warmup=2)
+    assert 0.0 < r["loop_us_per_particle_iteration"] < r["us_per_particle_iteration"]
+
+    from sph.particles import scene_particles
+    from sph.stepping import State, Stepper
+
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
+    t0 = time.perf_counter()
+    _, rep = st.step(s, st.time_step(s))
+    wall = time.perf_counter() - t0
+    assert set(rep.seconds) == {"geometry", "pass", "closing"}
+    assert all(v > 0.0 for v in rep.seconds.values()) and sum(rep.seconds.values()) <= wall

@@ -97,6 +97,19 @@ def test_bad_arguments(bad, match):
         find_neighbours(args["positions"], args["h"], args["active"])
 
 
+def test_more_particles_than_the_pair_index_holds_is_refused(monkeypatch):
+    """The pair lists store j in sph.neighbours.INDEX (int32): a particle count it
+    cannot hold is refused with the limit, not wrapped around (here with an int8
+    index, so that the test needs 200 particles, not 2^31)."""
+    import sph.neighbours as neighbours
+
+    monkeypatch.setattr(neighbours, "INDEX", np.int8)
+    pos = np.random.default_rng(3).uniform(0, 1, (200, 2))
+    with pytest.raises(ValueError, match="at most 127 particles, got 200"):
+        find_neighbours(pos, 0.1)
+    assert find_neighbours(pos[:120], 0.1).indices.dtype == np.int8
+
+
 @pytest.mark.parametrize("subset", ["all", "active", "rows"])
 def test_rows_are_sorted_by_neighbour_index(subset):
     # every row filled (a symmetric pattern: sorted by a transpose) or some rows
