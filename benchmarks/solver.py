@@ -13,7 +13,8 @@ iteration split into neighbours (the search, or the kept candidates of the Verle
 list: the walls' rows, then the wet particles'), operators (B1, B2, psi, wall gradients),
 surface detection, assembly, solve (preconditioner and BiCGSTAB/GMRES), and the
 rest (predictor, corrector, viscous and shifting terms, bookkeeping), then
-microseconds per particle and iteration and the wall-clock per simulated second.
+microseconds per particle and iteration (of the whole step, and of its implicit loop
+alone: see Table 2) and the wall-clock per simulated second.
 
 Table 2 (--scaling): a still tank of N particles (hydrostatic_tank.toml widened),
 --steps implicit steps (default 5 here) after two, the cost per particle and
@@ -21,9 +22,11 @@ iteration of each phase: how the cost grows from 10^4 to 10^6 particles. A kept 
 is rebuilt now and then (the builds column): a build in the window costs the solve
 column several times its application cost. Still water converges in one iteration a
 step, so the total is a whole step's cost; "of which the loop" is the implicit loop
-alone (its geometry and pass, StepReport.seconds): the iteration itself. The rest of
-a step comes once a step whatever its iterations: the closing geometry at r^{n+1}
-(the divergence, and the shift's geometry), the shift and the time step.
+alone (its geometries and passes, StepReport.seconds, with the geometry a step is
+handed where no shift came between: numerics.shift_geometry = "pass"): the
+iterations themselves. The rest of a step comes once a step whatever its iterations:
+the closing geometry at r^{n+1} (the divergence, and the shift's geometry), the shift
+and the time step.
 
 Table 3 (--compare): settings side by side, each from the same developed state,
 alternating, medians: how one change was measured (docs/performance.md).
@@ -120,14 +123,18 @@ def advance(st, s, steps, loop=None):
     """``steps`` steps as `sph run` takes them: shifted after the step, or the step's
     geometry carried into the next one where that does not move the particles.
     loop: a list to which each step's seconds in its implicit loop (geometries and
-    passes, StepReport.seconds) are appended."""
+    passes, StepReport.seconds) are appended; where the step was given the step
+    before's closing geometry (no shift after it), that geometry's time too, since
+    its first pass ran on it."""
     its, sim = 0, 0.0
     geom = None
+    carried = 0.0
     for _ in range(steps):
         dt = st.time_step(s)
         s, rep = st.step(s, dt, geom)
         if loop is not None and "closing" in rep.seconds:  # (trees before session 12 do not split it)
-            loop.append(rep.seconds["geometry"] + rep.seconds["pass"])
+            loop.append(rep.seconds["geometry"] + rep.seconds["pass"] + (carried if geom is not None else 0.0))
+            carried = rep.seconds["closing"]
         if hasattr(st, "after_step"):
             s, geom = st.after_step(s, rep, dt)
         else:  # trees before session 8 (--versions)
@@ -173,13 +180,15 @@ SCHEMES = (  # Table 1's rows: (label, overrides on the scene's own settings)
 
 def table(rows):
     head = ("| scheme | fluid N | from t [s] | steps | iterations/step | " + " | ".join(f"{k} [ms/it]" for k in
-            (*PHASES, "rest")) + " | us per particle-iteration | wall-clock per simulated s | threads | factor builds/step |")
+            (*PHASES, "rest")) + " | us per particle-iteration | of which the loop | wall-clock per simulated s | threads | "
+            "factor builds/step |")
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     for name, r in rows:
         ph = " | ".join(f"{r['ms_per_iteration'][k]:.2f}" for k in (*PHASES, "rest"))
         print(f"| {name} | {r['fluid']} | {r['t_start']:.3f} | {r['steps']} | {r['iterations']:.1f} | {ph} | "
-              f"{r['us_per_particle_iteration']:.2f} | {r['wall_per_sim_s']:.0f} s | {r['threads']} | "
+              f"{r['us_per_particle_iteration']:.2f} | {r['loop_us_per_particle_iteration']:.2f} | "
+              f"{r['wall_per_sim_s']:.0f} s | {r['threads']} | "
               f"{r['builds_per_step']:.2f} |", flush=True)
 
 
