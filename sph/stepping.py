@@ -72,7 +72,7 @@ class StepReport:
     gmres_iterations: int  # summed over the passes
     divergence: np.ndarray  # D(u^{n+1}) at r^{n+1}: before shifting, or after it (shift_geometry "pass")
     geometry: object  # at r^{n+1}, the same
-    seconds: dict  # "geometry", "pass": the loop's (summed over its passes); "closing": the geometry at r^{n+1}
+    seconds: dict  # the loop's "geometry" and the rest of it ("pass": passes, mixing, tests); "closing": at r^{n+1}
 
 
 def wall_velocity(particles, lid_velocity):
@@ -419,7 +419,7 @@ class Stepper:
         r_n, u_n, p_n = state.positions, state.velocity, state.pressure
         r_k, u_k, p_k = r_n, u_n, p_n
         guess = p_n
-        t_geom = t_solve = 0.0
+        t_geom = 0.0
         gmres = 0
         change = 0.0
         max_passes = n.max_iterations if self.implicit else 1
@@ -429,6 +429,7 @@ class Stepper:
         reuse = self.preconditioner
         mixer = (AndersonMixer(ANDERSON_DEPTH, relax.position)
                  if self.implicit and n.acceleration == "anderson" else None)
+        t_loop = time.perf_counter()
         for k in range(1, max_passes + 1):
             t0 = time.perf_counter()
             if geom is None:
@@ -438,7 +439,6 @@ class Stepper:
             p_t, u_t, r_t, info = self._pass(geom, r_n, u_n, u_k, p_k, dt, reuse, guess)
             guess = p_t
             t_geom += t1 - t0
-            t_solve += time.perf_counter() - t1
             gmres += info.iterations
             geom = None
             if not self.implicit:
@@ -460,16 +460,18 @@ class Stepper:
             raise IterationError(
                 f"implicit loop did not converge in {n.max_iterations} iterations "
                 f"(max|p(k+1) - p(k)| = {change:.3e} rho g H > tolerance {n.tolerance:g})")
+        t_loop = time.perf_counter() - t_loop  # the passes with their mixing and convergence tests
         new = State(r_k, u_k, p_k, state.time + dt, state.step + 1)
         if self.shift_in_step:  # numerics.shift_geometry = "pass": shifted with r^n's geometry
             new = self._shifted(new, first, dt)
         t0 = time.perf_counter()
         geom_new = self.geometry(new.positions)
         div = geom_new.ops.divergence(new.velocity)
-        # seconds: the loop's geometries and passes (an iteration's cost), and the
-        # closing geometry at r^{n+1} with its divergence (once a step)
+        # seconds: the loop's geometries and the rest of its iterations (the passes,
+        # their mixing and convergence tests), and the closing geometry at r^{n+1}
+        # with its divergence (once a step)
         report = StepReport(dt, k, change, gmres, div, geom_new,
-                            {"geometry": t_geom, "pass": t_solve, "closing": time.perf_counter() - t0})
+                            {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0})
         return new, report
 
     @property
