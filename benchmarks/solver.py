@@ -162,7 +162,7 @@ def measure(scene, steps, warmup=100):
     per_it["rest"] = 1e3 * wall / its - sum(per_it.values())
     return {"fluid": int(st.fluid.sum()), "all": ps.n, "steps": steps, "iterations": its / steps,
             "ms_per_iteration": per_it, "us_per_particle_iteration": 1e6 * wall / its / ps.n,
-            # the implicit loop alone (its geometries and passes): what one more iteration costs;
+            # the implicit loop alone (its geometries and passes: the iterations themselves);
             # the rest of a step is its closing geometry at r^{n+1}, the shift and the time step
             "loop_us_per_particle_iteration": 1e6 * sum(loop) / its / ps.n if loop else float("nan"),
             "wall_per_sim_s": wall / sim, "threads": threads, "t_start": s.time - sim,
