@@ -42,7 +42,7 @@ def main():
         t_geom, geom = median_time(lambda: build_geometry(ps.positions, ps.kind, ps.volumes, ps.normals, params), args.repeats)
         dt = 1e-3
         u_star = np.where(geom.dry[:, None], 0.0, dt * np.array([0.0, -G]))
-        rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt)
+        rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt, (0.0, -G))
         t_asm, (A, b, _) = median_time(lambda: assemble(geom, ps.kind, ps.normals, rhs), args.repeats)
         for pre in args.preconditioners:
             if pre == "jacobi" and A.shape[0] > 20_000:

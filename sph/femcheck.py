@@ -62,7 +62,8 @@ def first_step_pressure(scene, dt=1e-3):
     geom = Stepper(scene, ps).geometry(ps.positions)  # the solver's own classification
     g = np.asarray(scene.fluid.gravity, dtype=float)
     u_star = np.where(geom.dry[:, None], 0.0, dt * g)
-    rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), scene.fluid.density, dt)
+    rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), scene.fluid.density, dt,
+                      scene.fluid.gravity)
     distance = scene.surface.distance * scene.numerics.dx if scene.surface.condition == "extrapolated" else None
     p, info = solve_pressure(geom, ps.kind, ps.normals, rhs, preconditioner=scene.numerics.preconditioner,
                              surface_distance=distance)

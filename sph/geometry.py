@@ -9,7 +9,7 @@ from .kernel import _kernel_arrays, kernel_code
 from .neighbours import Neighbours, find_neighbours
 from .operators import Operators, build_operators, quadratic_gradient
 from .particles import WALL
-from .surface import SurfaceThresholds, dry_walls, free_surface
+from .surface import SurfaceThresholds, dry_walls, free_surface, normals_out_of_walls
 
 
 @dataclass(frozen=True)
@@ -30,8 +30,8 @@ class Geometry:
     w: np.ndarray  # W_ij of every pair of nb
     dw: np.ndarray  # dW/dr(r_ij) of every pair of nb
     dry: np.ndarray  # (N,) wall particles outside the fluid
-    contact: np.ndarray  # (N,) wet wall particles at a contact line (p = 0, in the sums)
-    free_surface: np.ndarray  # (N,) particles with p = 0: free-surface fluid, contact-line walls
+    contact: np.ndarray  # (N,) wet wall particles at a contact line (hydrostatic rows, sph.pressure)
+    free_surface: np.ndarray  # (N,) free-surface fluid particles (p = 0)
     surface_normal: np.ndarray  # (N, 2) outward unit normal estimate (lopsidedness direction)
     boundary_g: np.ndarray  # (M, 2) gradient coefficients of the boundary rows (walls, free surface)
 
@@ -71,7 +71,7 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
         detector = ops if paper else build_operators(nb, volumes, "consistent", "paper", params.kernel)
         free, normal = free_surface(nb, detector, ops.valid, volumes, w, ~is_wall, params.thresholds,
                                     params.h, params.kernel)
-        free |= contact  # contact-line wall particles: p = 0 like the free surface
+        normal = normals_out_of_walls(nb, is_wall, normals, free, normal)
     else:
         free, normal = frozen.free_surface, frozen.surface_normal
     boundary_g = ops.g

@@ -29,59 +29,55 @@ def _standard_rows(offsets, indices, r, dw, volumes, rows, psi):
                 psi[k] = -2.0 * volumes[indices[k]] * dw[k] / r[k] if r[k] > 0.0 else 0.0
 
 
-def viscous_laplacian_coefficients(geom, volumes):
+@njit(cache=True, parallel=True)
+def _drop_pairs(offsets, indices, sources, psi):
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        for k in range(offsets[i], offsets[i + 1]):
+            if not sources[indices[k]]:
+                psi[k] = 0.0
+
+
+def viscous_laplacian_coefficients(geom, volumes, sources=None):
     """Laplacian coefficients of the viscous term: the scene's operator inside the
     fluid, the standard (Morris) Laplacian at free-surface particles, where the
-    consistent B2 reaches 10^5 and the viscous term blew up (METHOD.md section 10,
-    failure 2), with the geometry's kernel derivatives. Rows where the operator is
-    undefined (isolated particles) get 0."""
+    consistent B2 reaches 10^5 and the viscous term blew up, with the geometry's
+    kernel derivatives. Rows where the operator is undefined (isolated particles)
+    get 0.
+
+    ``sources``: the particles whose velocity the term sees (None: every
+    neighbour). Fluid only gives free-slip walls: a wall neighbour neither drags
+    nor pushes, so no viscous term acts as a bed friction; every neighbour gives
+    no-slip walls (the wall's own velocity enters the sum)."""
     psi = geom.ops.psi.copy()
     rows = geom.free_surface | ~geom.ops.valid
     if rows.any():
         _standard_rows(geom.nb.offsets, geom.nb.indices, geom.nb.r, geom.dw, volumes, rows, psi)
+    if sources is not None:
+        _drop_pairs(geom.nb.offsets, geom.nb.indices, np.ascontiguousarray(sources, dtype=np.bool_), psi)
     return psi
 
 
 @njit(cache=True, parallel=True)
-def _viscous(offsets, indices, psi, u, nu, nu_slip, slip_wall, normals, slip):
+def _viscous(offsets, indices, psi, u, nu):
     n = u.shape[0]
     out = np.zeros((n, 2))
     for i in prange(n):
-        ax = ay = 0.0  # no-slip part: every neighbour's velocity
-        sx = sy = 0.0  # slip part: a wall neighbour damps only the normal relative velocity
+        ax = ay = 0.0
         for k in range(offsets[i], offsets[i + 1]):
             j = indices[k]
-            dux = u[j, 0] - u[i, 0]
-            duy = u[j, 1] - u[i, 1]
-            ax += psi[k] * dux
-            ay += psi[k] * duy
-            if not slip:
-                continue
-            if slip_wall[j]:
-                un = dux * normals[j, 0] + duy * normals[j, 1]
-                sx += psi[k] * un * normals[j, 0]
-                sy += psi[k] * un * normals[j, 1]
-            else:
-                sx += psi[k] * dux
-                sy += psi[k] * duy
-        out[i, 0] = nu[i] * ax + nu_slip[i] * sx
-        out[i, 1] = nu[i] * ay + nu_slip[i] * sy
+            ax += psi[k] * (u[j, 0] - u[i, 0])
+            ay += psi[k] * (u[j, 1] - u[i, 1])
+        out[i, 0] = nu[i] * ax
+        out[i, 1] = nu[i] * ay
     return out
 
 
-def viscous_acceleration(geom, psi, velocity, nu_eff, nu_slip=None, slip_wall=None, normals=None):
-    """nu_eff,i L_i(u) + nu_slip,i L~_i(u): the viscous acceleration.
-
-    The first part is no-slip (wall particles carry the wall's velocity). The
-    second, for the artificial viscosity when it is not to act as a wall friction,
-    sees a wall neighbour j as moving with particle i along the wall:
-    u~_j - u_i = ((u_j - u_i) . n_j) n_j."""
-    n = velocity.shape[0]
-    slip = nu_slip is not None
-    if not slip:
-        nu_slip, slip_wall, normals = np.zeros(n), np.zeros(n, np.bool_), np.zeros((n, 2))
-    return _viscous(geom.nb.offsets, geom.nb.indices, psi, np.ascontiguousarray(velocity), nu_eff,
-                    nu_slip, slip_wall, np.ascontiguousarray(normals), slip)
+def viscous_acceleration(geom, psi, velocity, nu_eff):
+    """nu_eff,i sum_j psi_ij (u_j - u_i): the viscous acceleration with the
+    coefficients of :func:`viscous_laplacian_coefficients`."""
+    return _viscous(geom.nb.offsets, geom.nb.indices, psi, np.ascontiguousarray(velocity),
+                    np.ascontiguousarray(nu_eff, dtype=np.float64))
 
 
 def sps_acceleration(geom, velocity, dx, c_s, c_v):

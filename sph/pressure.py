@@ -5,12 +5,17 @@ particles carry a known (Dirichlet) pressure, 0 in a flow, and dry wall particle
 are outside the fluid. Rows, in terms of the operator coefficients of
 :mod:`sph.operators`:
 
-    interior fluid i:  L_i(p) = sum_j psi_ij (p_j - p_i) = (rho/dt) D_i(u*)
-    wall i:            n_i . G_i(p) = sum_j (n_i . g_ij)(p_j - p_i) = (rho/dt) n_i . (u*_i - u_wall,i)
+    interior fluid i:    L_i(p) = sum_j psi_ij (p_j - p_i) = (rho/dt) D_i(u*)
+    wall i:              n_i . G_i(p) = sum_j (n_i . g_ij)(p_j - p_i) = (rho/dt) n_i . (u*_i - u_wall,i)
+    contact-line wall i: p_i - sum_f c_if p_f = rho sum_f c_if g . (r_i - r_f),  c_if = W_if / sum_f W_if
 
 The wall right-hand side is the wall-normal momentum balance: with the wall's
 predictor u*_i = dt (g + viscous terms) it is rho g . n_i plus the viscous part,
-and it makes the wall-normal part of the corrected velocity vanish.
+and it makes the wall-normal part of the corrected velocity vanish. A wall
+particle at a contact line (the bed under a surge tip, a side wall at the water
+line) has too few fluid neighbours for a well-conditioned gradient row; it takes
+the kernel average of its fluid neighbours' pressure plus the hydrostatic
+difference (sums over fluid neighbours f), which is exact in still water.
 Each row is divided by its diagonal before the solve.
 """
 import time
@@ -57,11 +62,11 @@ def _row_lengths(offsets, indices, unknown, row_of, n_rows):
     return lengths
 
 
-LAPLACE_ROW, NEUMANN_ROW, SURFACE_ROW = 0, 1, 2
+LAPLACE_ROW, NEUMANN_ROW, SURFACE_ROW, CONTACT_ROW = 0, 1, 2, 3
 
 
 @njit(cache=True, parallel=True)
-def _fill_rows(offsets, indices, psi, g, row_vector, row_type, unknown, row_of, known_p, rhs,
+def _fill_rows(offsets, indices, psi, g, w, is_fluid, row_vector, row_type, unknown, row_of, known_p, rhs,
                indptr, cols, vals, b):
     n = offsets.shape[0] - 1
     for i in prange(n):
@@ -76,12 +81,21 @@ def _fill_rows(offsets, indices, psi, g, row_vector, row_type, unknown, row_of, 
         pos = indptr[row] + 1
         diag = 1.0 if row_type[i] == SURFACE_ROW else 0.0
         bi = rhs[i]
+        w_sum = 0.0
+        if row_type[i] == CONTACT_ROW:
+            diag = 1.0
+            for k in range(offsets[i], offsets[i + 1]):
+                if is_fluid[indices[k]]:
+                    w_sum += w[k]
         for k in range(offsets[i], offsets[i + 1]):
             if row_type[i] == LAPLACE_ROW:
                 c = psi[k]
+            elif row_type[i] == CONTACT_ROW:
+                c = -w[k] / w_sum if is_fluid[indices[k]] and w_sum > 0.0 else 0.0
             else:
                 c = row_vector[i, 0] * g[k, 0] + row_vector[i, 1] * g[k, 1]
-            diag -= c
+            if row_type[i] != CONTACT_ROW:
+                diag -= c
             j = indices[k]
             if unknown[j] >= 0:
                 cols[pos] = unknown[j]
@@ -116,7 +130,8 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
     row_vector = np.array(normals, dtype=np.float64)
     # fluid rows need the Laplacian (B1 and B2), wall rows only the gradient (B1)
     defined = np.where(kind == FLUID, geom.ops.valid, geom.ops.valid_gradient)
-    is_unknown = ~geom.dry & ~geom.free_surface & defined
+    is_unknown = ~geom.dry & ~geom.free_surface & (defined | geom.contact)
+    row_type[geom.contact & ~geom.dry] = CONTACT_ROW
     if surface_distance is not None:
         robin = geom.free_surface & geom.ops.valid_gradient & (kind == FLUID)
         row_type[robin] = SURFACE_ROW
@@ -140,7 +155,7 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
     cols = np.empty(indptr[-1], dtype=np.int64)
     vals = np.empty(indptr[-1])
     b = np.empty(len(lengths))
-    _fill_rows(nb.offsets, nb.indices, geom.ops.psi, geom.boundary_g, row_vector,
+    _fill_rows(nb.offsets, nb.indices, geom.ops.psi, geom.boundary_g, geom.w, kind == FLUID, row_vector,
                row_type, unknown, row_of, known_p, np.ascontiguousarray(rhs, dtype=np.float64),
                indptr, cols, vals, b)
     A = sp.csr_matrix((vals, cols, indptr), shape=(len(lengths), len(lengths)))
@@ -414,11 +429,36 @@ def restore_reuse(state):
             "excess": meta.get("excess", 0), "builds": meta["builds"]}
 
 
-def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt):
-    """(rho/dt) D_i(u*) for fluid rows, (rho/dt) n_i . (u*_i - u_wall,i) for wall rows."""
+@njit(cache=True, parallel=True)
+def _hydrostatic_differences(offsets, indices, r, e, w, is_fluid, rows, gravity, out):
+    """rho-free part of the contact rows' right-hand side: sum_f c_if g . (r_i - r_f)."""
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        if not rows[i]:
+            continue
+        num = 0.0
+        den = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            if is_fluid[indices[k]]:
+                num += w[k] * r[k] * (gravity[0] * e[k, 0] + gravity[1] * e[k, 1])
+                den += w[k]
+        out[i] = num / den if den > 0.0 else 0.0
+
+
+def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt, gravity):
+    """Right-hand side of every particle's row: (rho/dt) D_i(u*) for fluid rows,
+    (rho/dt) n_i . (u*_i - u_wall,i) for wall rows, rho sum_f c_if g . (r_i - r_f) for
+    contact-line walls."""
     div = geom.ops.divergence(u_star)
     wall_normal = np.einsum("ij,ij->i", normals, u_star - u_wall)
-    return (rho / dt) * np.where(kind == FLUID, div, wall_normal)
+    rhs = (rho / dt) * np.where(kind == FLUID, div, wall_normal)
+    if geom.contact.any():
+        nb = geom.nb
+        hydro = np.zeros(len(kind))
+        _hydrostatic_differences(nb.offsets, nb.indices, nb.r, nb.e, geom.w, kind == FLUID, geom.contact,
+                                 np.asarray(gravity, dtype=np.float64), hydro)
+        rhs = np.where(geom.contact, rho * hydro, rhs)
+    return rhs
 
 
 def solve_pressure(geom, kind, normals, rhs, known_p=None, x0=None, preconditioner="lu",

@@ -45,9 +45,12 @@ Scene file layout and defaults (``required`` keys have no default)::
     tolerance = 1.0e-3                  # > 0
     max_iterations = 50                 # integer >= 1
     relaxation = { pressure = 0.3, velocity = 0.4, position = 0.4 }  # each in (0, 1]
-    acceleration = "none"               # implicit loop: "none" (the paper's relaxation) |
-                                        # "anderson" (Anderson mixing of r and u, depth 3,
-                                        # damping relaxation.position; docs/performance.md)
+    acceleration = "anderson"           # implicit loop: "anderson" (Anderson mixing of r and u,
+                                        # depth 3, damping relaxation.position: converges to the
+                                        # step's fixed point in about 4 passes) | "none" (the
+                                        # paper's constant under-relaxation: stopped by the
+                                        # pressure test before r and u converge, it lags the
+                                        # flow, a dam-break front by 4% of the run-out at T = 1)
     startup_length = <absent>           # > 0; absent: Scene.water_height
     startup_time = <absent>             # > 0: the start-up speed sqrt(2 g L) bounds dt until this
                                         # time only, then dt = C dx / U_max (the paper's eqs.
@@ -99,9 +102,8 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # u* - dt nu_eff L(u*) = u^n + dt (g + ...), walls Dirichlet:
                                         # no viscous time-step limit) | "implicit-pressure" (the same
                                         # for w = u* - (dt/rho) G(p^k), the velocity after the last
-                                        # pressure force: a steady state independent of dt). The
-                                        # implicit ones: not with physics.artificial_wall = "slip";
-                                        # SPS stays explicit (docs/cavity.md)
+                                        # pressure force: a steady state independent of dt). SPS
+                                        # stays explicit (docs/cavity.md)
     [physics]
     artificial_viscosity = 0.2          # c_a >= 0
     turbulence = "none"                 # "none" | "sps"
@@ -110,15 +112,10 @@ Scene file layout and defaults (``required`` keys have no default)::
     blending = 0.08                     # C_v > 0
     shifting_surface = "tangential"     # "tangential" | "full" | "off"
     wall_guard = true
-    artificial_wall = "no-slip"         # "no-slip": the artificial viscosity also acts as a bed
-                                        # friction (nu = c_a dx |u| against the wall) | "slip": it
-                                        # damps only the velocity normal to a wall (fronts faster,
-                                        # the dry-bed tip less stable: docs/validation_notes.md)
-    pressure_floor = false              # true: the pressure force uses max(p, 0) at fluid particles
-                                        # and max(p, -rho g h) at walls (the sub-atmospheric noise in
-                                        # the film at a dry-bed tip threw particles out: explicit
-                                        # Martin & Moyce 4/4 runs complete instead of 1/4); off by
-                                        # default: it broke the wet-bed run (docs/stability.md)
+    walls = <by surface>                # "free-slip" | "no-slip": whether the viscous terms see the
+                                        # walls' velocity. Absent: "free-slip" in a free-surface scene
+                                        # (frictionless bed and walls), "no-slip" in a closed tank
+                                        # or under a moving lid
     compression_shift = 0.0             # [0, 1]: S of the compression shift (sph.shifting): fluid
                                         # more than 5% denser than the still lattice is shifted
                                         # apart, dr -= S dx h G(excess); 0.1 lets explicit Zhou run
@@ -195,7 +192,7 @@ __all__ = [
     "KERNELS",
     "TURBULENCE_MODELS",
     "SHIFTING_SURFACE_MODES",
-    "ARTIFICIAL_WALL_MODES",
+    "WALL_MODES",
     "PROBE_TYPES",
     "WALLS",
 ]
@@ -239,7 +236,7 @@ WALL_CONDITIONS = ("momentum", "gravity")
 SURFACE_CONDITIONS = ("extrapolated", "dirichlet")
 TURBULENCE_MODELS = ("none", "sps")
 SHIFTING_SURFACE_MODES = ("tangential", "full", "off")
-ARTIFICIAL_WALL_MODES = ("slip", "no-slip")
+WALL_MODES = ("free-slip", "no-slip")
 ACCELERATIONS = ("none", "anderson")
 VISCOUS_STEPS = ("explicit", "implicit", "implicit-pressure")
 SHIFT_GEOMETRIES = ("new", "pass")
@@ -285,8 +282,8 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
                  "shift_geometry"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
-                "blending", "shifting_surface", "wall_guard", "artificial_wall",
-                "pressure_floor", "compression_shift"),
+                "blending", "shifting_surface", "wall_guard", "walls",
+                "compression_shift"),
     "surface": ("kernel_sum", "lopsided", "b2_norm", "b1_det", "condition", "distance",
                 "contact_fraction", "free_surface"),
     "output": ("interval", "checkpoint_steps", "checkpoint_seconds", "frames"),
@@ -364,7 +361,7 @@ class Numerics:
     wall_condition: str = "momentum"
     disorder: float = 0.0
     seed: int = 0
-    acceleration: str = "none"
+    acceleration: str = "anderson"
     projections: int = 1
     viscous_step: str = "explicit"
     neighbour_skin: float = 0.5
@@ -387,8 +384,7 @@ class Physics:
     blending: float = 0.08
     shifting_surface: str = "tangential"
     wall_guard: bool = True
-    artificial_wall: str = "no-slip"
-    pressure_floor: bool = False
+    walls: str = "free-slip"
     compression_shift: float = 0.0
 
 
@@ -714,15 +710,12 @@ def _parse(raw: Any) -> Scene:
     tank = _parse_tank(top.table("tank", "tank"))
     numerics = _parse_numerics(top.table("numerics", "numerics"))
     water = _parse_water(top.raw("water", None), tank, numerics.dx)
-    physics = _parse_physics(top.table("physics", "physics"), numerics.scheme)
     surface = _parse_surface(top.table("surface", "surface"))
+    # a moving lid drives the fluid through the viscous terms: its walls are no-slip
+    free_slip = surface.free_surface and tank.lid_velocity == 0.0
+    physics = _parse_physics(top.table("physics", "physics"), numerics.scheme, free_slip)
     if not surface.free_surface:
         _check_closed_full(tank, water)
-    if numerics.viscous_step != "explicit" and physics.artificial_wall == "slip":
-        raise SceneError("numerics.viscous_step",
-                         f"{numerics.viscous_step!r} is not implemented with physics.artificial_wall = "
-                         f"'slip': set numerics.viscous_step = 'explicit' (allowed: "
-                         f"{', '.join(map(repr, VISCOUS_STEPS))}) or physics.artificial_wall = 'no-slip'")
     output = _parse_output(top.table("output", "output"), numerics.end_time)
     probes = _parse_probes(top.raw("probes", []), tank)
     validation = _parse_validation(top.raw("validation", None, nullable=True))
@@ -784,7 +777,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     wall_condition = t.choice("wall_condition", WALL_CONDITIONS, "momentum")
     disorder = t.number("disorder", 0.0, lo=0.0, hi=0.45)
     seed = t.integer("seed", 0, lo=0)
-    acceleration = t.choice("acceleration", ACCELERATIONS, "none")
+    acceleration = t.choice("acceleration", ACCELERATIONS, "anderson")
     projections = t.integer("projections", 1, lo=1)
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
     neighbour_skin = t.number("neighbour_skin", NEIGHBOUR_SKIN[scheme], lo=0.0, hi=5.0)
@@ -846,7 +839,7 @@ def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:
     return tuple(rects)
 
 
-def _parse_physics(t: _Table, scheme: str) -> Physics:
+def _parse_physics(t: _Table, scheme: str, free_slip: bool) -> Physics:
     return Physics(
         artificial_viscosity=t.number("artificial_viscosity", 0.2, lo=0.0),
         turbulence=t.choice("turbulence", TURBULENCE_MODELS, "none"),
@@ -855,8 +848,7 @@ def _parse_physics(t: _Table, scheme: str) -> Physics:
         blending=t.number("blending", 0.08, lo=0.0, lo_open=True),
         shifting_surface=t.choice("shifting_surface", SHIFTING_SURFACE_MODES, "tangential"),
         wall_guard=t.boolean("wall_guard", True),
-        artificial_wall=t.choice("artificial_wall", ARTIFICIAL_WALL_MODES, "no-slip"),
-        pressure_floor=t.boolean("pressure_floor", False),
+        walls=t.choice("walls", WALL_MODES, "free-slip" if free_slip else "no-slip"),
         compression_shift=t.number("compression_shift", 0.0, lo=0.0, hi=1.0),
     )
 

@@ -40,7 +40,8 @@ from .vectors import lengths
 
 DIAGNOSTICS = ("dt", "iterations", "gmres_iterations", "pressure_change",
                "div_interior", "div_near_wall", "div_near_surface", "div_all")
-MAX_RETRIES = 4  # a step whose implicit loop or pressure solve fails is retried with dt/2, dt/4, ...
+MAX_RETRIES = 4  # a step whose implicit loop or pressure solve fails, or whose new state fails
+# check_state (a particle shot out), is retried with dt/2, dt/4, ...
 SPEED_LIMIT_FACTOR = 10.0  # a speed above 10 sqrt(2 g H) (or 10 x the lid speed) is a blow-up
 
 
@@ -53,7 +54,7 @@ class RunDiverged(RuntimeError):
     def __init__(self, cause, step, t, particle=None, detail=""):
         where = f" (particle {particle})" if particle is not None else ""
         super().__init__(f"{cause} at step {step}, t = {t:.6g} s{where}{': ' + detail if detail else ''}")
-        self.cause = cause
+        self.cause, self.step, self.time, self.particle, self.detail = cause, step, t, particle, detail
 
 
 @dataclass
@@ -237,6 +238,11 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     out.mkdir(parents=True, exist_ok=True)
     particles = scene_particles(scene)
     stepper = Stepper(scene, particles)
+    if not quiet:
+        print(f"{scene.name}: {int(stepper.fluid.sum())} fluid and {int(stepper.wall.sum())} wall particles, "
+              f"{scene.numerics.scheme} scheme; the model:")
+        for unit in stepper.units:
+            print("  " + unit.line())
     n = particles.n
     names = [p.name for p in scene.probes]
     times = output_times(scene)
@@ -281,6 +287,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             "divergence_interior_mean": float(np.nanmean(stats.div_interior)) if stats.div_interior else None,
             "step_retries": stats.retries, "final_time": state.time, "end_time": scene.numerics.end_time, "status": status,
             "message": message, "threads": stepper.threads, "scene": scene_record,
+            "model": [unit.as_dict() for unit in stepper.units],
         }
 
     def checkpoint_now():
@@ -317,19 +324,27 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                 raise RunDiverged("time step below numerics.min_dt", state.step, state.time,
                                   detail=f"dt = {dt:.3g} s")
             for retry in range(MAX_RETRIES + 1):
+                last_try = retry == MAX_RETRIES or dt / 2 < scene.numerics.min_dt
                 try:
                     new, rep = stepper.step(state, dt, geom)
-                    break
                 except (IterationError, PressureSolveError, ViscousSolveError) as e:
-                    if retry == MAX_RETRIES or dt / 2 < scene.numerics.min_dt:
+                    if last_try:
                         cause = ("implicit loop did not converge" if isinstance(e, IterationError)
                                  else "viscous solve failed" if isinstance(e, ViscousSolveError)
                                  else "pressure solve failed")
                         raise RunDiverged(cause, state.step + 1, state.time + dt,
                                           detail=f"{e} (after {retry} time-step halvings)")
-                    dt /= 2  # retry the step with half the time step
-                    stats.retries += 1
-            check_state(stepper, new, speed_limit)
+                else:
+                    try:
+                        check_state(stepper, new, speed_limit)
+                        break
+                    except RunDiverged as e:  # a transient (one particle shot out) or a blow-up
+                        if last_try:
+                            detail = f"{e.detail} (after {retry} time-step halvings)" if e.detail else \
+                                f"after {retry} time-step halvings"
+                            raise RunDiverged(e.cause, e.step, e.time, e.particle, detail) from None
+                dt /= 2  # retry the step with half the time step
+                stats.retries += 1
             breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
             state, geom = stepper.after_step(new, rep, dt)
             phase = "outputs"

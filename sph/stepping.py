@@ -33,13 +33,8 @@ from .geometry import build_geometry, geometry_params
 from .memory import keep_freed_memory
 from .neighbours import VerletList
 from .particles import FLUID, WALL, WALL_IDS
-from .physics import (
-    effective_viscosity,
-    implicit_viscous_predictor,
-    sps_acceleration,
-    viscous_acceleration,
-    viscous_laplacian_coefficients,
-)
+from .model import Pass, build_model, describe
+from .physics import viscous_acceleration
 from .pressure import pressure_rhs, restore_reuse, reuse_state, solve_pressure
 from .shifting import cap_shift, compression_shift, lattice_kernel_sum, limit_to_walls, shift_vectors, taylor_correct
 from .surface import submerged_counts
@@ -171,18 +166,9 @@ class Stepper:
         self.startup_speed = np.sqrt(2.0 * g_abs * scene.startup_length) if g_abs > 0 else 0.0
         self.surface_distance = (scene.surface.distance * n.dx
                                  if scene.surface.condition == "extrapolated" else None)
-        self.viscous = f.viscosity > 0.0 or ph.artificial_viscosity > 0.0
-        self.sps = ph.turbulence == "sps"
-        # numerics.viscous_step: the viscous term forward (u^k) or backward Euler (u*)
-        self.implicit_viscous = n.viscous_step in ("implicit", "implicit-pressure")
-        self.viscous_pressure_force = n.viscous_step == "implicit-pressure"
-        # the pressure force of a free-surface flow: p >= 0 at fluid particles, and at wall
-        # particles >= the hydrostatic extrapolation a support radius above the water line
-        self.pressure_floor = None
-        if ph.pressure_floor:
-            self.pressure_floor = np.where(self.wall, -self.rho * float(np.linalg.norm(self.g)) * n.h, 0.0)
-        # the artificial viscosity as a wall friction ("no-slip") or not ("slip")
-        self.artificial_slip = ph.artificial_wall == "slip" and ph.artificial_viscosity > 0.0
+        # the momentum terms the scene asks for, each one unit (sph.model)
+        self.terms, self.implicit_terms, self.viscosity = build_model(scene, particles, self.fluid)
+        self.units = describe(scene, self.terms)
         self.freeze = True  # classification of the first pass kept over the iterations
         # wall rows: n . G(p) = rho n . (g + viscous terms), or rho g . n (the paper's form):
         # the viscous term at a moving lid's corners is singular and blew the cavity up
@@ -221,10 +207,8 @@ class Stepper:
         startup = self.startup_speed if n.startup_time is None or state.time < n.startup_time else 0.0
         speed = max(u_max, startup, u_lid)
         dt = n.courant * self.dx / speed if speed > 0 else np.inf
-        if self.viscous and not self.implicit_viscous:  # the implicit viscous step has no limit
-            nu = effective_viscosity(np.take(state.velocity, self.fluid_rows, axis=0), self.scene.fluid.viscosity,
-                                     self.scene.physics.artificial_viscosity, self.dx)
-            nu_max = float(np.max(nu, initial=0.0))
+        if self.viscosity is not None and not self.viscosity.implicit:  # the implicit step has no limit
+            nu_max = self.viscosity.largest_nu(np.take(state.velocity, self.fluid_rows, axis=0))
             if nu_max > 0:
                 dt = min(dt, 0.125 * self.dx**2 / nu_max)
         if n.max_dt is not None:
@@ -234,58 +218,35 @@ class Stepper:
     # --- one pass of the predictor, pressure solve and corrector ------------------
     def _pass(self, geom, r_n, u_n, u_k, p_k, dt, reuse=None, guess=None):
         sc = self.scene
-        acc = np.broadcast_to(self.g, u_k.shape).copy()
-        psi = nu = None
-        if self.viscous:
-            psi = viscous_laplacian_coefficients(geom, self.volumes)
-            if self.artificial_slip:
-                nu = np.full(len(u_k), sc.fluid.viscosity)
-                nu_art = effective_viscosity(u_k, 0.0, sc.physics.artificial_viscosity, self.dx)
-                acc += viscous_acceleration(geom, psi, u_k, nu, nu_art, self.wall, self.normals)
-            else:
-                nu = effective_viscosity(u_k, sc.fluid.viscosity, sc.physics.artificial_viscosity, self.dx)
-                if not self.implicit_viscous:
-                    acc += viscous_acceleration(geom, psi, u_k, nu)
-        if self.sps:
-            acc += sps_acceleration(geom, u_k, self.dx, sc.physics.smagorinsky, sc.physics.blending)
+        ps = Pass(geom, u_k, p_k, dt)
+        acc = np.zeros_like(u_k)
+        for term in self.terms:  # the explicit momentum terms (sph.model)
+            a = term.acceleration(ps)
+            if a is not None:
+                acc += a
         u_star = u_n + dt * acc
-        if self.viscous and self.implicit_viscous:
-            # backward Euler (numerics.viscous_step = "implicit"): u*_i - dt nu_i L_i(u*) =
-            # u^n_i + dt (g + explicit terms) at fluid particles, nu_eff at u^k; the walls
-            # (dry ones included) keep their prescribed velocity. Wall particles then take
-            # the viscous term at u* (their wall-row right-hand side with "momentum").
-            # "implicit-pressure": the same for w = u* - (dt/rho) G(p^k), the velocity after
-            # the last pressure force: w - dt nu L(w) = u^n + dt (g + ...) - (dt/rho) G(p^k),
-            # so that a steady state (u^{n+1} = w) satisfies nu L(u) = G(p)/rho - g whatever dt
-            # (plain "implicit": nu L(u + (dt/rho) G p) = G(p)/rho - g, an O(dt) error)
-            u_known = self.u_wall.copy()
-            if self.viscous_pressure_force and p_k is not None:
-                force = geom.ops.gradient(p_k if self.pressure_floor is None
-                                          else np.maximum(p_k, self.pressure_floor))
-                force[~np.isfinite(force) | ~self.fluid[:, None]] = 0.0
-                force *= dt / self.rho
-                u_star = implicit_viscous_predictor(geom, psi, dt * nu, self.fluid, u_star - force, u_known)
-                u_star += force
-            else:
-                u_star = implicit_viscous_predictor(geom, psi, dt * nu, self.fluid, u_star, u_known)
-            if self.wall_viscous_rhs:
-                u_star[self.wall] = (u_n + dt * (acc + viscous_acceleration(geom, psi, u_star, nu)))[self.wall]
+        for term in self.implicit_terms:  # the backward-Euler viscous step (walls keep u_wall)
+            u_star = term.predict(ps, u_star, self.u_wall)
+        if self.implicit_terms and self.wall_viscous_rhs:  # wall rows: the viscous term at u*
+            v = self.viscosity
+            u_star[self.wall] = (u_n + dt * (acc + viscous_acceleration(geom, v.coefficients(geom), u_star,
+                                                                         v.nu(u_k))))[self.wall]
         if not self.wall_viscous_rhs:
             u_star[self.wall] = self.u_wall[self.wall] + dt * self.g
         u_star[geom.dry] = self.u_wall[geom.dry]
-        rhs = pressure_rhs(geom, self.kind, self.normals, u_star, self.u_wall, self.rho, dt)
+        rhs = pressure_rhs(geom, self.kind, self.normals, u_star, self.u_wall, self.rho, dt, self.g)
         # the solve starts from the last pass's fresh pressure (p_k lags it when relaxed)
         p, info = self._solve(geom, rhs, p_k if guess is None else guess, dt, reuse)
-        grad_p = geom.ops.gradient(np.maximum(p, self.pressure_floor) if self.pressure_floor is not None else p)
+        grad_p = geom.ops.gradient(p)
         grad_p[~np.isfinite(grad_p)] = 0.0  # isolated particles fly ballistically
         u = u_star - (dt / self.rho) * grad_p
         u[self.wall] = self.u_wall[self.wall]
         # extra projections (numerics.projections): the explicit projection leaves
         # D(u) = (dt/rho)(L - D G)(p), which is large where p is singular (a lid's corners)
         # and there acts as a source and a sink; projecting u again with the same matrix
-        # (preconditioner reused) takes most of it out. The floor is not applied to phi.
+        # (preconditioner reused) takes most of it out.
         for _ in range(sc.numerics.projections - 1):
-            rhs = pressure_rhs(geom, self.kind, self.normals, u, self.u_wall, self.rho, dt)
+            rhs = pressure_rhs(geom, self.kind, self.normals, u, self.u_wall, self.rho, dt, self.g)
             phi, more = self._solve(geom, rhs, None, dt, reuse)
             info.iterations += more.iterations
             grad_phi = geom.ops.gradient(phi)

@@ -159,3 +159,43 @@ def free_surface(nb, detector, valid, volumes, w, is_fluid, thresholds, h, kerne
              | ~(b2 <= thresholds.b2_norm) | ~valid)  # NaN B2 counts as flagged
     normals = np.divide(lop, lop_norm[:, None], out=np.zeros_like(lop), where=lop_norm[:, None] > 0)
     return flags & is_fluid, normals
+
+
+@njit(cache=True, parallel=True)
+def _normals_out_of_walls(offsets, indices, is_wall, wall_normals, flags, normals, contact_cosine):
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        if not flags[i]:
+            continue
+        nx, ny = normals[i, 0], normals[i, 1]
+        for k in range(offsets[i], offsets[i + 1]):
+            j = indices[k]
+            if not is_wall[j]:
+                continue
+            wx, wy = wall_normals[j, 0], wall_normals[j, 1]
+            d = nx * wx + ny * wy
+            if abs(d) < contact_cosine:
+                nx -= d * wx
+                ny -= d * wy
+        norm = np.sqrt(nx * nx + ny * ny)
+        if norm > 0.0:
+            normals[i, 0] = nx / norm
+            normals[i, 1] = ny / norm
+
+
+SURFACE_MEETS_WALL = 0.5  # |n_s . n_w| below this (60-120 degrees): the surface meets the wall
+
+
+def normals_out_of_walls(nb, is_wall, wall_normals, flags, normals):
+    """The outward surface normals of the flagged particles, tangent to the walls
+    their surface meets. A free surface meets a free-slip wall at a right angle (its
+    mirror image across the wall continues it smoothly), but the kernel's normal of a
+    particle there is tilted by the wall layer, which sits dx/2 away where the next
+    fluid column would sit dx away. Where a neighbouring wall's normal n_w is within
+    60 degrees of perpendicular to the particle's normal, its n_w part is removed; a
+    surface along a wall (a thin layer on the bed, a jet up a wall) keeps its normal.
+    Returns a new array."""
+    out = np.array(normals, dtype=np.float64)
+    _normals_out_of_walls(nb.offsets, nb.indices, is_wall, np.ascontiguousarray(wall_normals, dtype=np.float64),
+                          flags, out, SURFACE_MEETS_WALL)
+    return out

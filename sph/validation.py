@@ -1,30 +1,37 @@
-"""Experimental data (../shared/data) and the error of a run's probes against it.
+"""Experimental data (the repository's data/ folder) and the error of a run's probes against it.
 
-Scalings (shared/data/README.md):
+Scalings (data/README.md):
 - Martin & Moyce: column width a, height n^2 a. Front: T = n t sqrt(g/a), Z = x/a;
   residual height at the back wall: tau = t sqrt(g/a), h / (n^2 a).
   The model's front is the leading edge of its farthest particle's cell
   (probe x + dx/2), so that Z = 1 at t = 0 as in the experiment.
-- Zhou et al.: the experiment's clock starts the gate at t0 = 3.323 s (the first
-  sample of H1), one offset for all three files; T = t sqrt(g/H), h/H, p/(rho g H).
+- Zhou et al.: the gate opens at t0 = 3.42 s on the experiment's clock, one offset
+  for all three files (data/README.md gives the reason); T = t sqrt(g/H), h/H,
+  p/(rho g H).
 """
 import os
 from pathlib import Path
 
 import numpy as np
 
-ZHOU_T0 = 3.323  # s, opening of the gate on the experiment's clock
+ZHOU_T0 = 3.42  # s, opening of the gate on the experiment's clock
 ZHOU_H = 0.6  # m
 ZHOU_FILES = {"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
               "P": "zhou_1999/wall_pressure_z0.16m.csv"}
 MARTIN_MOYCE_UPTO = 3.0  # errors over the experimental points up to T = 3 and tau = 3
+MARTIN_MOYCE_DELAYS = np.round(np.arange(0.0, 0.3501, 0.01), 2)  # start delays tried, in T
 ZHOU_UPTO = 6.0  # depth errors over the points up to t sqrt(g/H) = 6
+ZHOU_PLATEAU = (3.5, 5.0)  # the wall pressure's plateau after the first peak, in t sqrt(g/H)
+ZHOU_SECOND_PEAK = (5.0, 7.0)  # where the reflected jet's plunge gives the second peak
+# the model's wall pressure is read as a sensor of this time resolution (t sqrt(g/H); 25 ms):
+# the digitised record has a sample every 0.044, so it holds nothing shorter than about 0.1
+ZHOU_SENSOR_WINDOW = 0.1
 
 
 def data_dir():
-    """``$SPH_DATA`` or ``../shared/data`` beside the repository."""
+    """``$SPH_DATA`` or the repository's ``data/`` folder."""
     env = os.environ.get("SPH_DATA")
-    path = Path(env) if env else Path(__file__).resolve().parents[2] / "shared" / "data"
+    path = Path(env) if env else Path(__file__).resolve().parents[1] / "data"
     if not path.is_dir():
         raise FileNotFoundError(f"experimental data not found at {path} (set SPH_DATA)")
     return path
@@ -104,34 +111,98 @@ def first_peak(t, p, threshold=0.25, window=1.0):
     return float(t[sel][i]), float(p[sel][i])
 
 
+def window_mean(t, p, window):
+    """Mean of p over t in [window[0], window[1]] (NaN where no sample lies there)."""
+    sel = (t >= window[0]) & (t <= window[1])
+    return float(np.mean(p[sel])) if sel.any() else float("nan")
+
+
+def window_peak(t, p, window):
+    """(time, value) of the largest p over t in [window[0], window[1]] (NaNs where empty)."""
+    sel = (t >= window[0]) & (t <= window[1])
+    if not sel.any():
+        return float("nan"), float("nan")
+    i = np.argmax(p[sel])
+    return float(t[sel][i]), float(p[sel][i])
+
+
+def moving_average(t, p, width):
+    """(grid, mean of p over a window ``width`` centred on each grid time): p on a
+    uniform grid of width/20 (linear interpolation between samples, so that unevenly
+    spaced time steps weigh by duration), then a centred box average. The ends keep
+    the window's available part."""
+    if len(t) < 3:
+        return np.asarray(t, dtype=float), np.asarray(p, dtype=float)
+    grid = np.linspace(t[0], t[-1], max(int((t[-1] - t[0]) / (width / 20)), 3))
+    pg = np.interp(grid, t, p)
+    k = 2 * (max(int(round(width / (grid[1] - grid[0]))), 1) // 2) + 1  # odd: a centred average
+    ones = np.ones(k)
+    smooth = np.convolve(pg, ones, mode="same") / np.convolve(np.ones_like(pg), ones, mode="same")
+    return grid, smooth
+
+
 def high_pass_rms(t, p, width=0.2):
     """RMS of p minus its moving average over ``width`` (same units as t): the
     noise of a pressure signal."""
     if len(t) < 3:
         return float("nan")
-    grid = np.linspace(t[0], t[-1], max(int((t[-1] - t[0]) / (width / 20)), 3))
+    grid, smooth = moving_average(t, p, width)
     pg = np.interp(grid, t, p)
-    k = 2 * (max(int(round(width / (grid[1] - grid[0]))), 1) // 2) + 1  # odd: a centred average
-    smooth = np.convolve(pg, np.ones(k) / k, mode="same")
+    k = int(round(width / (grid[1] - grid[0])))
     inner = slice(k, len(grid) - k) if len(grid) > 2 * k else slice(None)
     return float(np.sqrt(np.mean((pg - smooth)[inner] ** 2)))
 
 
+def front_lead(model, experiment, upto=MARTIN_MOYCE_UPTO):
+    """The smallest relative lead (model - exp) / exp of the model's front over the
+    experimental points up to T = ``upto``: >= 0 when the model leads at every point."""
+    tm, zm = model
+    te, ze = experiment
+    keep = (te >= tm[0]) & (te <= min(tm[-1], upto + 1e-12))
+    if not keep.any():
+        return float("nan")
+    return float(np.min((np.interp(te[keep], tm, zm) - ze[keep]) / ze[keep]))
+
+
+def best_delay(model, experiment, upto=MARTIN_MOYCE_UPTO, delays=MARTIN_MOYCE_DELAYS):
+    """(dT, largest relative error) of the start delay in ``delays`` that brings the
+    model's front closest to every experimental point up to T = ``upto``: the model
+    read at T - dT. Instant-release models lead Martin & Moyce's fronts by 0.2-0.3 in
+    T, the time their gate took to lift."""
+    tm, zm = model
+    best = (float("nan"), float("inf"))
+    for d in delays:
+        e = compare((tm + d, zm), experiment, upto=upto)
+        if e["n"] and e["max_relative"] < best[1]:
+            best = (float(d), e["max_relative"])
+    return best
+
+
 def martin_moyce_errors(model, experiment, upto=MARTIN_MOYCE_UPTO):
     """:func:`compare` of the front and the residual height (both as from
-    :func:`martin_moyce_model` and :func:`martin_moyce`) up to T, tau = ``upto``."""
+    :func:`martin_moyce_model` and :func:`martin_moyce`) up to T, tau = ``upto``;
+    the front's smallest lead (:func:`front_lead`) and its best start delay with the
+    error left (:func:`best_delay`)."""
     return {"front": compare(model["front"], experiment["front"], upto=upto),
-            "height": compare(model["height"], experiment["height"], upto=upto)}
+            "height": compare(model["height"], experiment["height"], upto=upto),
+            "lead": front_lead(model["front"], experiment["front"], upto=upto),
+            "delay": best_delay(model["front"], experiment["front"], upto=upto)}
 
 
-def zhou_errors(model, experiment, upto=ZHOU_UPTO):
+def zhou_errors(model, experiment, upto=ZHOU_UPTO, window=ZHOU_SENSOR_WINDOW):
     """Zhou's measures (as from :func:`zhou_model` and :func:`zhou`): :func:`compare`
     of H1 and H2 up to T = ``upto``; (model, experiment) pairs of the wall pressure's
-    first rise time and first peak (time, value); the model pressure's noise."""
+    first rise time, first peak (time, value), plateau mean and second peak (time,
+    value), the model's pressure read through a sensor of time resolution ``window``
+    (:func:`moving_average`); the raw model pressure's noise."""
+    sensor = moving_average(*model["P"], window)
     return {"H1": compare(model["H1"], experiment["H1"], upto=upto),
             "H2": compare(model["H2"], experiment["H2"], upto=upto),
-            "rise": (first_rise(*model["P"]), first_rise(*experiment["P"])),
-            "peak": (first_peak(*model["P"]), first_peak(*experiment["P"])),
+            "rise": (first_rise(*sensor), first_rise(*experiment["P"])),
+            "peak": (first_peak(*sensor), first_peak(*experiment["P"])),
+            "plateau": (window_mean(*sensor, ZHOU_PLATEAU), window_mean(*experiment["P"], ZHOU_PLATEAU)),
+            "second_peak": (window_peak(*sensor, ZHOU_SECOND_PEAK),
+                            window_peak(*experiment["P"], ZHOU_SECOND_PEAK)),
             "noise": high_pass_rms(*model["P"])}
 
 
@@ -145,10 +216,12 @@ def scene_errors(scene, probes):
     experiment named by the scene's [validation] table, {} when it names none.
 
     Martin & Moyce (the table has a, n2 and the data files of the probes front and
-    residual_height): front_max_relative, front_rms, height_max_relative, height_rms.
+    residual_height): front_max_relative, front_rms, front_lead, front_delay,
+    front_delayed_max_relative, height_max_relative, height_rms.
     Zhou (the table has clock_offset_s and the data files of H1, H2, P):
-    H1_rms, H2_rms, P_rise_error, P_peak_time_error (in t sqrt(g/H)), P_peak_error
-    (in rho g H), P_noise. Raises FileNotFoundError when the data is missing.
+    H1_rms, H2_rms, P_rise_error, P_peak_time_error, P_second_peak_time_error (in
+    t sqrt(g/H)), P_peak_error, P_plateau_error (relative: |model/exp - 1|), P_noise.
+    Raises FileNotFoundError when the data is missing.
     """
     v = scene.validation or {}
     g = scene.gravity_magnitude
@@ -158,6 +231,7 @@ def scene_errors(scene, probes):
                                    v["a"], v["n2"], scene.numerics.dx, g=g)
         e = martin_moyce_errors(model, experiment)
         return {"front_max_relative": e["front"]["max_relative"], "front_rms": e["front"]["rms"],
+                "front_lead": e["lead"], "front_delay": e["delay"][0], "front_delayed_max_relative": e["delay"][1],
                 "height_max_relative": e["height"]["max_relative"], "height_rms": e["height"]["rms"]}
     if all(k in v for k in ("clock_offset_s", "H1", "H2", "P")):
         H, rho = scene.water_height, scene.fluid.density
@@ -165,6 +239,9 @@ def scene_errors(scene, probes):
         model = zhou_model(probes["time"], probes["H1"], probes["H2"], probes["P"], H=H, rho=rho, g=g)
         e = zhou_errors(model, experiment)
         (rise_m, rise_e), ((tm, pm), (te, pe)) = e["rise"], e["peak"]
+        (plat_m, plat_e), ((t2m, _), (t2e, _)) = e["plateau"], e["second_peak"]
         return {"H1_rms": e["H1"]["rms"], "H2_rms": e["H2"]["rms"], "P_rise_error": abs(rise_m - rise_e),
-                "P_peak_time_error": abs(tm - te), "P_peak_error": abs(pm - pe), "P_noise": e["noise"]}
+                "P_peak_time_error": abs(tm - te), "P_peak_error": abs(pm - pe),
+                "P_plateau_error": abs(plat_m / plat_e - 1.0), "P_second_peak_time_error": abs(t2m - t2e),
+                "P_noise": e["noise"]}
     return {}

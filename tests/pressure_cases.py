@@ -17,7 +17,7 @@ def first_step(length, height, water, dx, h_over_dx=2.5, scheme="consistent", we
                             boundary_gradient=boundary_gradient)
     geom = build_geometry(ps.positions, ps.kind, ps.volumes, ps.normals, params)
     u_star = np.where(geom.dry[:, None], 0.0, dt * np.array([0.0, -G]))
-    rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt)
+    rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt, (0.0, -G))
     p, info = solve_pressure(geom, ps.kind, ps.normals, rhs, preconditioner=preconditioner,
                              surface_distance=None if surface_distance is None else surface_distance * dx)
     return ps, geom, p, info

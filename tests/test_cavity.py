@@ -53,7 +53,7 @@ def test_closed_tank_pressure_is_compatible_at_the_pinned_particle():
     geom = st.geometry(ps.positions)
     u_star = st.u_wall.copy()
     u_star[st.fluid] = np.random.default_rng(1).normal(0.0, 0.1, (int(st.fluid.sum()), 2))
-    rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, st.u_wall, st.rho, dt)
+    rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, st.u_wall, st.rho, dt, st.g)
     pin = st._pinned_particle(geom)
     assert pin >= 0 and ps.kind[pin] == FLUID
     p, _ = st._solve(geom, rhs, None, dt, {})

@@ -52,9 +52,10 @@ def test_detection_of_the_column_surface_and_the_dry_walls():
     fluid, wall = ps.kind == FLUID, ps.kind == WALL
     outer = fluid & ((y > H - H / n) | (x > L - L / n))
     assert np.array_equal(geom.free_surface & fluid, outer)  # exactly the top and gate-face layers
-    # p = 0 walls at the contact lines: near the water line and the gate foot only
-    contact = geom.free_surface & wall
-    assert np.array_equal(contact, geom.contact) and contact.any()
+    # contact-line walls (hydrostatic rows): near the water line and the gate foot only
+    assert not (geom.free_surface & wall).any()
+    contact = geom.contact
+    assert contact.any() and np.all(wall[contact])
     near = (np.abs(y[contact] - H) < 2.5 / n) | (np.abs(x[contact] - L) < 2.5 / n)
     assert near.all()
     # walls above the water line and the bed ahead of the column are dry; the rest is wet
@@ -82,6 +83,23 @@ def test_hydrostatic_tank(surface_distance, n, tol):
     if surface_distance is None:
         # p = 0 on the outer particles puts the surface dx/2 low: an error of 0.5 dx/H
         assert err == pytest.approx(0.5 / n, rel=0.15)
+
+
+def test_contact_line_walls_are_hydrostatic_in_still_water():
+    """The wall particles at the water line take the kernel mean of their fluid
+    neighbours' pressure plus the hydrostatic difference: with the extrapolated
+    surface the still tank's pressure is rho g (H - y) there to round-off, and the
+    surface normals where the surface meets the side walls are vertical."""
+    H, n = 1.0, 40
+    ps, geom, p, _ = first_step(2.0, 1.5 * H, [((0.0, 2.0), (0.0, H))], H / n, surface_distance=0.5)
+    contact = geom.contact & ~geom.dry
+    assert contact.sum() >= 2 and np.all(ps.kind[contact] == 1)
+    exact = RHO * G * (H - ps.positions[:, 1])
+    assert np.abs(p - exact)[contact].max() < 1e-9 * RHO * G * H
+    wet = ~geom.dry
+    assert np.abs(p - exact)[wet].max() < 1e-9 * RHO * G * H
+    surface = geom.free_surface & (ps.kind == FLUID)
+    np.testing.assert_allclose(geom.surface_normal[surface], np.tile([0.0, 1.0], (surface.sum(), 1)), atol=1e-12)
 
 
 def manufactured_error(n, perturbation, seed=0):
@@ -166,7 +184,8 @@ def test_the_complete_factor_out_of_memory_falls_back_to_the_ilu(monkeypatch):
 
 def test_matrix_rows_are_the_operators():
     # row i of the (row-scaled) matrix applied to any pressure field is the
-    # consistent Laplacian (fluid rows) or n . G (wall rows), divided by the diagonal
+    # consistent Laplacian (fluid rows) or n . G (wall rows), divided by the diagonal,
+    # or p_i minus the kernel mean of the fluid neighbours' p (contact-line walls)
     ps, geom, _, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.05)
     x, y = ps.positions.T
     p = np.cos(3 * x) * np.exp(y)
@@ -176,7 +195,12 @@ def test_matrix_rows_are_the_operators():
     fluid = np.nonzero((unknown >= 0) & (ps.kind == FLUID))[0]
     diag = -np.bincount(pair_rows, geom.ops.psi, ps.n)
     np.testing.assert_allclose(residual[unknown[fluid]] * diag[fluid], geom.ops.laplacian(p)[fluid], rtol=1e-9)
-    wall = np.nonzero((unknown >= 0) & (ps.kind == WALL))[0]
+    wall = np.nonzero((unknown >= 0) & (ps.kind == WALL) & ~geom.contact)[0]
+    contact = np.nonzero((unknown >= 0) & geom.contact)[0]
+    assert contact.size
+    w = geom.w * (ps.kind[geom.nb.indices] == FLUID)
+    mean = np.bincount(pair_rows, w * p[geom.nb.indices], ps.n) / np.bincount(pair_rows, w, ps.n)
+    np.testing.assert_allclose(residual[unknown[contact]], (p - mean)[contact], rtol=1e-9, atol=1e-12)
     ng = np.einsum("ij,ij->i", ps.normals[pair_rows], geom.boundary_g)
     diag = -np.bincount(pair_rows, ng, ps.n)
     grad = np.zeros((ps.n, 2))
@@ -194,7 +218,7 @@ def test_a_solve_that_does_not_converge_is_an_error():
 
 def _column_rhs(ps, geom, dt=1e-3):
     u_star = np.where(geom.dry[:, None], 0.0, dt * np.array([0.0, -G]))
-    return pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt)
+    return pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt, (0.0, -G))
 
 
 def test_full_system_has_the_reduced_solution_and_exact_known_rows():

@@ -66,9 +66,29 @@ def test_each_blow_up_cause_stops_the_run_naming_the_particle(tmp_path, monkeypa
     result = run(load_scene(SCENE, overrides=COARSE), tmp_path, quiet=True)
     assert result["status"] == f"diverged: {cause}"
     assert "(particle 3)" in result["message"] and "at step 5" in result["message"]
+    assert "after 4 time-step halvings" in result["message"]  # a blow-up that every retry repeats
     frames, rows = outputs_intact(tmp_path)
     assert len(rows) == 4  # the good steps are kept
     assert (tmp_path / "checkpoint.npz").exists()
+
+
+def test_a_transient_particle_is_retried_with_a_smaller_step(tmp_path, monkeypatch):
+    """A step whose new state has one particle shot out is retried at dt/2 (as a
+    loop that does not converge is): the run goes on and counts the retry."""
+    original = stepping.Stepper.step
+    poisoned = []
+
+    def step(self, state, dt, geom=None):
+        new, rep = original(self, state, dt, geom)
+        if new.step == 5 and not poisoned:  # the first try of step 5 only
+            poisoned.append(dt)
+            new.velocity[3, 0] = 50.0
+        return new, rep
+
+    monkeypatch.setattr(stepping.Stepper, "step", step)
+    result = run(load_scene(SCENE, overrides=COARSE + ["numerics.end_time=0.01"]), tmp_path, quiet=True)
+    assert result["status"] == "completed" and result["step_retries"] == 1
+    outputs_intact(tmp_path)
 
 
 def _start(out, *extra):

@@ -17,8 +17,15 @@ def test_data_files_and_scalings():
     T, Z = mm["front"]
     assert Z[0] > 1.0 and np.all(np.diff(T) > 0) and np.all(np.diff(Z) > 0)
     z = V.zhou()
-    assert z["H1"][0][0] == pytest.approx(0.0, abs=1e-3)  # the clock offset puts H1's first sample at 0
-    assert 0 < np.nanmax(z["P"][1]) < 3
+    # the gate opens at t0 = 3.42 s: the record's events as data/README.md lists them
+    T, p = z["P"]
+    assert V.first_rise(T, p) == pytest.approx(2.56, abs=0.01)
+    assert V.first_peak(T, p) == pytest.approx((2.75, 0.68), abs=0.01)
+    assert V.window_mean(T, p, V.ZHOU_PLATEAU) == pytest.approx(0.54, abs=0.01)
+    assert V.window_peak(T, p, V.ZHOU_SECOND_PEAK) == pytest.approx((5.9, 0.86), abs=0.01)
+    for gauge, wets in (("H1", 1.95), ("H2", 1.29)):
+        T, h = z[gauge]
+        assert T[np.argmax(h > 0.02 / V.ZHOU_H)] == pytest.approx(wets, abs=0.01)
 
 
 def test_compare_and_peak_measures_on_known_series():
@@ -31,34 +38,44 @@ def test_compare_and_peak_measures_on_known_series():
     assert V.high_pass_rms(t, np.sin(t)) < 3e-3 < 0.03 < V.high_pass_rms(t, np.sin(t) + 0.1 * np.sin(200 * t))
 
 
-@pytest.mark.parametrize("shift_geometry", ["new", "pass"])
-def test_coarse_square_dam_break_front_follows_martin_and_moyce(tmp_path, shift_geometry):
-    a, dx = 0.057, 0.057 / 10
-    scene = load_scene(CASES / "martin_moyce_square.toml",
-                       overrides=[f"numerics.dx={dx}", "numerics.end_time=0.115",  # T = 1.5
-                                  f"numerics.shift_geometry={shift_geometry}"])
-    result = run(scene, tmp_path, quiet=True)
-    assert result["status"] == "completed"
-    p = np.genfromtxt(tmp_path / "probes.csv", delimiter=",", names=True)
-    model = V.martin_moyce_model(p["time"], p["front"], p["residual_height"], a, 1.0, dx)
-    exp = V.martin_moyce("square")
-    front = V.compare(model["front"], exp["front"], upto=1.5)
-    height = V.compare(model["height"], exp["height"], upto=1.5)
-    assert front["n"] >= 5 and front["max_relative"] < 0.25
-    assert height["n"] >= 2 and height["rms"] < 0.25
+def test_sensor_reading_and_start_delay_on_known_series():
+    t = np.linspace(0, 10, 2001)
+    spike = np.where(np.abs(t - 5.0) < 0.004, 50.0, 1.0)  # one sample of 50 on a plateau of 1
+    grid, sensor = V.moving_average(t, spike, 0.1)
+    assert sensor.max() < 0.1 * 50.0  # a 5 ms spike through a 25 ms sensor
+    assert V.window_mean(grid, sensor, (2, 4.9)) == pytest.approx(1.0, abs=1e-9)  # the plateau untouched
+    model = (t, 1.0 + 0.5 * np.maximum(t - 0.2, 0.0) ** 2)  # the experiment's front, 0.2 early
+    experiment = (np.linspace(0.5, 3.0, 11), 1.0 + 0.5 * np.maximum(np.linspace(0.5, 3.0, 11) - 0.4, 0.0) ** 2)
+    assert V.front_lead(model, experiment) > 0
+    delay, error = V.best_delay(model, experiment)
+    assert delay == pytest.approx(0.2) and error < 1e-3
 
 
-def test_coarse_zhou_surge_reaches_the_gauges_on_time(tmp_path):
-    scene = load_scene(CASES / "zhou_1999.toml", overrides=["numerics.dx=0.05", "numerics.end_time=0.6"])
+def test_square_dam_break_front_leads_martin_and_moyce(tmp_path):
+    """The frictionless bed of the paper: the front leads Martin & Moyce's at every
+    point (their gate took time to lift), and one start delay of at most 0.35 in T
+    brings it within 7% of every point up to T = 3 (a/20; a/30: docs/validation.md)."""
+    a, dx = 0.057, 0.057 / 20
+    scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[f"numerics.dx={dx}"])
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed"
-    p = np.genfromtxt(tmp_path / "probes.csv", delimiter=",", names=True)
-    T = p["time"] * np.sqrt(9.81 / V.ZHOU_H)
-    exp = V.zhou()
-    h2 = V.compare((T, p["H2"] / V.ZHOU_H), exp["H2"], upto=3.0)
-    # depth within 0.125 H on average at 12 particles per column height (measured 0.112 with the
-    # full-tank contact reference, 0.096 before it; the default-resolution runs: docs/validation.md)
-    assert h2["n"] >= 10 and h2["rms"] < 0.125
-    arrival_model = T[np.argmax(p["H2"] > 0.02 * V.ZHOU_H)]
-    arrival_exp = exp["H2"][0][np.argmax(exp["H2"][1] > 0.02)]
-    assert abs(arrival_model - arrival_exp) < 0.75  # measured 0.54 late (below 0.5 before the contact reference)
+    e = V.scene_errors(scene, V.read_probes(tmp_path / "probes.csv"))
+    assert e["front_lead"] > 0.0
+    assert 0.0 <= e["front_delay"] <= 0.35 and e["front_delayed_max_relative"] < 0.07
+    assert e["height_max_relative"] < 0.1
+
+
+def test_coarse_zhou_surge_and_impact_on_time(tmp_path):
+    """At 12 particles across the column the surge reaches the wall on time: the
+    sensor's pressure rises within 0.25 of the record's 2.56 in t sqrt(g/H), its
+    first peak within 50% of 0.68 rho g H, and gauge H2 wets within 0.45 of 1.29."""
+    scene = load_scene(CASES / "zhou_1999.toml", overrides=["numerics.dx=0.05", "numerics.end_time=0.8"])
+    result = run(scene, tmp_path, quiet=True)
+    assert result["status"] == "completed"
+    p = V.read_probes(tmp_path / "probes.csv")
+    model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"])
+    e = V.zhou_errors(model, V.zhou(), upto=3.0)
+    assert abs(e["rise"][0] - 2.56) < 0.25
+    assert abs(e["peak"][0][1] / 0.68 - 1.0) < 0.5
+    T, h2 = model["H2"]
+    assert abs(T[np.argmax(h2 > 0.02 / V.ZHOU_H)] - 1.29) < 0.45

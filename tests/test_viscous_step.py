@@ -155,14 +155,14 @@ def test_viscous_step_scene_key():
     with pytest.raises(SceneError, match=r"numerics\.viscous_step.*'explicit', 'implicit', 'implicit-pressure'") as err:
         parse_scene(raw)
     assert err.value.key == "numerics.viscous_step"
-    raw["physics"]["artificial_wall"] = "slip"
-    for step in ("implicit", "implicit-pressure"):
+    raw["physics"]["walls"] = "free-slip"
+    for step in ("implicit", "implicit-pressure"):  # both viscous steps take either wall
         raw["numerics"]["viscous_step"] = step
-        with pytest.raises(SceneError, match=r"numerics\.viscous_step.*artificial_wall.*slip") as err:
-            parse_scene(raw)
-        assert err.value.key == "numerics.viscous_step"
-    raw["numerics"]["viscous_step"] = "explicit"
-    assert parse_scene(raw).physics.artificial_wall == "slip"
+        assert parse_scene(raw).physics.walls == "free-slip"
+    raw["physics"]["walls"] = "slip"
+    with pytest.raises(SceneError, match=r"physics\.walls.*'free-slip', 'no-slip'") as err:
+        parse_scene(raw)
+    assert err.value.key == "physics.walls"
 
 
 def _fixed_point(viscous_step, dt, passes=400):

@@ -92,8 +92,8 @@ def experiment(args):
     plain = stepping.pressure_rhs
     reference = {}
 
-    def rhs(geom, kind, normals, u_star, u_wall, rho, dt):
-        b = plain(geom, kind, normals, u_star, u_wall, rho, dt)
+    def rhs(geom, kind, normals, u_star, u_wall, rho, dt, gravity):
+        b = plain(geom, kind, normals, u_star, u_wall, rho, dt, gravity)
         w0 = self_weight(geom.nb.h, scene.numerics.kernel)
         k, _, _ = kernel_moments(geom.nb.offsets, geom.nb.indices, geom.w, geom.nb.e, volumes, w0)
         rows = (kind == FLUID) & ~geom.free_surface

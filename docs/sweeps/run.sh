@@ -9,7 +9,7 @@ A20=numerics.dx=0.00285
 S=implicit,explicit
 SEEDS="--grid numerics.disorder=0.01 --grid numerics.seed=0,1,2"   # an ensemble: failures are chance events
 declare -A GRID=(
-  [ensemble]="$MM --grid $A20 --grid physics.artificial_viscosity=0.05,0.1,0.2 --grid numerics.scheme=$S --grid numerics.disorder=0.01 --grid numerics.seed=0,1,2,3 --grid physics.pressure_floor=true,false"
+  [ensemble]="$MM --grid $A20 --grid physics.artificial_viscosity=0.05,0.1,0.2 --grid numerics.scheme=$S --grid numerics.disorder=0.01 --grid numerics.seed=0,1,2,3"
   [courant]="$MM --grid $A20 --grid numerics.scheme=$S --grid numerics.courant=0.1,0.2,0.3,0.5,0.75,1.0 $SEEDS"
   [h_over_dx]="$MM --grid $A20 --grid numerics.scheme=$S --grid numerics.h_over_dx=1.5,2.0,3.0,4.0 $SEEDS"
   [disorder]="$MM --grid $A20 --grid numerics.scheme=$S --grid numerics.disorder=0.1,0.2,0.4 --grid numerics.seed=0,1"

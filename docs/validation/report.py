@@ -187,7 +187,7 @@ def write_report(base, docs):
                          f"{pct(f['max_relative'])} | {f['rms']:.3f} | {pct(h['max_relative'])} | {h['rms']:.3f} |")
     lines += [""] + [f"![{case}](validation/figures/{case}.png)" for case in MM] + [""]
     lines += ["## Zhou et al. 1999: dam break against a wall", "",
-              f"Experimental clock offset t0 = {V.ZHOU_T0} s for all three records (shared/data/README.md).",
+              f"Experimental clock offset t0 = {V.ZHOU_T0} s for all three records (data/README.md).",
               "H1, H2: RMS of (h_model - h_exp)/H over the points up to t sqrt(g/H) = 6. Wall pressure:",
               "first rise (p > 0.25 rho g H) and first peak (largest value within 1 of the rise), in",
               "t sqrt(g/H) and p/(rho g H); noise: RMS of p/(rho g H) minus its moving average over 0.2.", "",
@@ -204,7 +204,7 @@ def write_report(base, docs):
         lines += [f"![zhou pressure](validation/figures/{name})" for name in snaps] + [""]
     wb = wet_bed(base, figdir)
     lines += ["## Janosi et al. 2004: wet bed", "",
-              "No digitised data exists (shared/data/README.md); the free surface (top of the fluid",
+              "No digitised data exists (data/README.md); the free surface (top of the fluid",
               "per dx-wide column) at the paper's four times, for comparison with its published figures.", ""]
     lines += ["| dx | scheme | fluid particles | steps | iterations/step | wall-clock | status | reached t |",
               "|---|---|---|---|---|---|---|---|"]

@@ -1,0 +1,190 @@
+"""The model a scene runs: one unit for each momentum term, pressure condition and
+stabiliser, built once from the scene by :func:`build_model`.
+
+A unit names the particle kinds it couples, as ``target <- sources``: the viscous
+term of a free-surface scene is ``fluid, wall <- fluid`` (a wall neighbour adds
+nothing, so no term acts as a bed friction), that of a closed cavity
+``fluid, wall <- fluid, wall`` (no-slip walls). A term the scene does not ask for
+is not in the list: gravity is absent without gravity, the viscous term without
+viscosity, SPS without turbulence = "sps". ``sph run`` prints the list before the
+first step and summary.json records it under "model".
+
+The momentum terms of the predictor (:class:`Stepper._pass <sph.stepping.Stepper>`):
+
+    u* = u^n + dt sum(explicit accelerations)     Gravity, Viscosity, SPS
+    u* = implicit terms(u*)                        ImplicitViscosity (backward Euler)
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .physics import (
+    effective_viscosity,
+    implicit_viscous_predictor,
+    sps_acceleration,
+    viscous_acceleration,
+    viscous_laplacian_coefficients,
+)
+
+
+@dataclass(frozen=True)
+class Unit:
+    """What a unit is, for the printed list: its role, name, couplings and settings."""
+    role: str  # "momentum" | "pressure" | "wall" | "stabiliser"
+    name: str
+    couples: str  # "targets <- sources"
+    detail: str
+
+    def line(self):
+        return f"{self.role:<10} {self.name:<20} {self.couples:<27} {self.detail}"
+
+    def as_dict(self):
+        return {"role": self.role, "name": self.name, "couples": self.couples, "detail": self.detail}
+
+
+@dataclass(frozen=True)
+class Pass:
+    """What a momentum term reads in one pass of the implicit loop."""
+    geom: object  # the geometry at r^k
+    u_k: np.ndarray  # the velocity iterate
+    p_k: np.ndarray  # the pressure iterate (None before the first solve)
+    dt: float
+
+
+class Gravity:
+    """g on every fluid and wall particle (the walls' predictor enters their rows)."""
+
+    def __init__(self, g):
+        self.g = np.asarray(g, dtype=float)
+        self.unit = Unit("momentum", "gravity", "fluid, wall", f"g = ({self.g[0]:g}, {self.g[1]:g}) m/s^2")
+
+    def acceleration(self, ps):
+        return np.broadcast_to(self.g, ps.u_k.shape)
+
+
+class Viscosity:
+    """nu_eff,i L_i(u) with nu_eff = nu0 + c_a dx |u_i| (physical plus artificial).
+
+    The Laplacian's coefficients (sph.physics.viscous_laplacian_coefficients) see the
+    fluid only for free-slip walls, every neighbour for no-slip walls. ``implicit``:
+    the term is taken at u* by :class:`ImplicitViscosity` and this unit adds nothing
+    to the explicit accelerations."""
+
+    def __init__(self, nu0, c_a, dx, volumes, sources, walls, implicit=False):
+        self.nu0, self.c_a, self.dx, self.volumes, self.sources = nu0, c_a, dx, volumes, sources
+        self.implicit = implicit
+        self._last = (None, None)  # (geometry, coefficients): a pass asks for them more than once
+        src = "fluid" if sources is not None else "fluid, wall"
+        art = f" + {c_a:g} dx |u|" if c_a > 0 else ""
+        self.unit = Unit("momentum", "viscosity" + (" (implicit)" if implicit else ""), f"fluid, wall <- {src}",
+                         f"nu = {nu0:g} m^2/s{art}; {walls} walls")
+
+    def coefficients(self, geom):
+        if self._last[0] is not geom:
+            self._last = (geom, viscous_laplacian_coefficients(geom, self.volumes, self.sources))
+        return self._last[1]
+
+    def nu(self, u):
+        return effective_viscosity(u, self.nu0, self.c_a, self.dx)
+
+    def acceleration(self, ps):
+        if self.implicit:
+            return None
+        return viscous_acceleration(ps.geom, self.coefficients(ps.geom), ps.u_k, self.nu(ps.u_k))
+
+    def largest_nu(self, u):
+        return float(np.max(self.nu(u), initial=0.0))
+
+
+class SPS:
+    """(1/rho) div tau of the SPS turbulence model (Lo & Shao 2002)."""
+
+    def __init__(self, dx, c_s, c_v):
+        self.dx, self.c_s, self.c_v = dx, c_s, c_v
+        self.unit = Unit("momentum", "sps turbulence", "fluid, wall <- fluid, wall", f"C_s = {c_s:g}, C_v = {c_v:g}")
+
+    def acceleration(self, ps):
+        return sps_acceleration(ps.geom, ps.u_k, self.dx, self.c_s, self.c_v)
+
+
+class ImplicitViscosity:
+    """Backward-Euler viscous predictor: u*_i - dt nu_eff,i L_i(u*) = u_explicit_i at
+    fluid particles, the walls keeping their velocity. ``pressure_force``: the same
+    for w = u* - (dt/rho) G(p^k), the velocity after the last pressure force, so that
+    a steady state satisfies nu L(u) = G(p)/rho - g whatever dt."""
+
+    def __init__(self, viscosity, fluid, rho, pressure_force):
+        self.viscosity, self.fluid, self.rho = viscosity, fluid, rho
+        self.pressure_force = pressure_force
+
+    def predict(self, ps, u_star, u_wall):
+        """u* from the explicit u* (``u_star``); the walls keep ``u_wall``."""
+        geom, dt = ps.geom, ps.dt
+        psi = self.viscosity.coefficients(geom)
+        dt_nu = dt * self.viscosity.nu(ps.u_k)
+        known = u_wall.copy()
+        if self.pressure_force and ps.p_k is not None:
+            force = geom.ops.gradient(ps.p_k)
+            force[~np.isfinite(force) | ~self.fluid[:, None]] = 0.0
+            force *= dt / self.rho
+            return implicit_viscous_predictor(geom, psi, dt_nu, self.fluid, u_star - force, known) + force
+        return implicit_viscous_predictor(geom, psi, dt_nu, self.fluid, u_star, known)
+
+
+def _wall_rows(scene):
+    if scene.numerics.wall_condition == "momentum":
+        return "n.G(p) = rho n.(g + viscous terms)"
+    return "n.G(p) = rho g.n"
+
+
+def describe(scene, terms):
+    """The Units of a scene's model: its momentum terms, then the pressure, wall and
+    stabiliser units the stepper applies (sph.stepping)."""
+    n, ph, s = scene.numerics, scene.physics, scene.surface
+    units = [t.unit for t in terms]
+    if n.scheme == "implicit":
+        loop = ("Anderson mixing of r, u" if n.acceleration == "anderson"
+                else f"relaxation p {n.relaxation.pressure:g}, u {n.relaxation.velocity:g}, r {n.relaxation.position:g}")
+        units.append(Unit("pressure", "implicit projection", "fluid, wall <- fluid, wall",
+                          f"D(u) = 0 at r^(n+1): {loop}, tolerance {n.tolerance:g} rho g H"))
+    else:
+        units.append(Unit("pressure", "projection", "fluid, wall <- fluid, wall", "D(u*) = 0 at r^n"))
+    if n.projections > 1:
+        units.append(Unit("pressure", "extra projections", "fluid, wall <- fluid, wall", f"{n.projections - 1} a pass"))
+    if s.free_surface:
+        cond = ("p = 0 at dx/2 outside the surface particle" if s.condition == "extrapolated"
+                else "p = 0 at the surface particle")
+        units.append(Unit("pressure", "free surface", "fluid", cond))
+    units.append(Unit("wall", "wall rows", "wall <- fluid, wall", _wall_rows(scene)))
+    if s.free_surface and s.contact_fraction > 0:
+        units.append(Unit("wall", "contact-line rows", "wall <- fluid",
+                          "p = kernel mean of the fluid's p + rho g.(r_w - r_f)"))
+    if ph.wall_guard:
+        units.append(Unit("wall", "wall guard", "fluid <- wall", "no fluid particle closer than dx/2 to a wall"))
+    if ph.shifting > 0:
+        units.append(Unit("stabiliser", "particle shifting", "fluid <- fluid, wall",
+                          f"beta = {ph.shifting:g}, {ph.shifting_surface} at the surface"))
+    if ph.compression_shift > 0:
+        units.append(Unit("stabiliser", "compression shift", "fluid <- fluid", f"S = {ph.compression_shift:g}"))
+    return units
+
+
+def build_model(scene, particles, fluid):
+    """(explicit momentum terms, implicit momentum terms, the viscous term or None)
+    of a validated scene: only the terms the scene asks for."""
+    f, ph, n = scene.fluid, scene.physics, scene.numerics
+    terms, implicit = [], []
+    if np.any(np.asarray(f.gravity) != 0.0):
+        terms.append(Gravity(f.gravity))
+    viscosity = None
+    if f.viscosity > 0.0 or ph.artificial_viscosity > 0.0:
+        implicit_step = n.viscous_step in ("implicit", "implicit-pressure")
+        viscosity = Viscosity(f.viscosity, ph.artificial_viscosity, n.dx, particles.volumes,
+                              fluid if ph.walls == "free-slip" else None, ph.walls, implicit=implicit_step)
+        terms.append(viscosity)
+        if implicit_step:
+            implicit.append(ImplicitViscosity(viscosity, fluid, f.density,
+                                              pressure_force=n.viscous_step == "implicit-pressure"))
+    if ph.turbulence == "sps":
+        terms.append(SPS(n.dx, ph.smagorinsky, ph.blending))
+    return terms, implicit, viscosity
