@@ -18,13 +18,14 @@ satisfies all of the above, and P2 reproduces it to round-off.
 """
 from dataclasses import dataclass, field
 
-import meshio
 import numpy as np
 from scipy.interpolate import LinearNDInterpolator, NearestNDInterpolator
 from scipy.spatial import cKDTree
 from skfem import (Basis, BilinearForm, ElementTriP2, FacetBasis, LinearForm,
                    asm, condense, solve)
 from skfem.helpers import dot, grad
+
+from sph.output import write_triangles_vtu
 
 from .geometry import SIDES, rectangle_mesh, tag_sides
 
@@ -150,9 +151,7 @@ class PoissonSolution:
         for name, val in (extra_point_data or {}).items():
             data[name] = (np.asarray(val(*fine.p), dtype=float) if callable(val)
                           else np.asarray(val, dtype=float)[idx])
-        pts = np.column_stack([fine.p.T, np.zeros(fine.nvertices)])
-        meshio.write(path, meshio.Mesh(pts, [("triangle", fine.t.T)],
-                                       point_data=data))
+        write_triangles_vtu(path, fine.p.T, fine.t.T, data)
 
 
 def solve_poisson(mesh, sides, rho=1000.0, gravity=(0.0, -9.81), source=None,

@@ -1,4 +1,4 @@
-"""Command line: ``sph run``, ``sph fem``, ``sph sweep``, ``sph demo``."""
+"""Command line: ``sph run``, ``sph fem``, ``sph sweep``, ``sph list``, ``sph demo``."""
 import argparse
 import os
 import sys
@@ -8,6 +8,16 @@ import sys
 # spin: a 2-core machine showed 158% CPU for the same wall-clock as one thread
 # (docs/performance.md). Set before numpy is imported; an explicit setting wins.
 BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _list(args):
+    from .scene import bundled_cases
+
+    cases = bundled_cases()
+    width = max(len(name) for name in cases)
+    for name, (path, description) in cases.items():
+        print(f"{name:<{width}}  {description}")
+    return 0
 
 
 def _demo(args):
@@ -71,7 +81,7 @@ def _sweep(args):
 
 def _scene_command(sub, name, help, default_out, func):
     cmd = sub.add_parser(name, help=help)
-    cmd.add_argument("scene", help="scene file (TOML)")
+    cmd.add_argument("scene", help="scene file (TOML) or the name of a bundled case (sph list)")
     cmd.add_argument("--out", default=None, help=f"output folder (default {default_out})")
     cmd.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                      help="override a scene key, value read as TOML (repeatable)")
@@ -82,6 +92,8 @@ def _scene_command(sub, name, help, default_out, func):
 def build_parser():
     parser = argparse.ArgumentParser(prog="sph", description="Consistent implicit ISPH (2-D)")
     sub = parser.add_subparsers(dest="command", required=True)
+    listing = sub.add_parser("list", help="the bundled cases, with what each reproduces")
+    listing.set_defaults(func=_list)
     demo = sub.add_parser("demo", help="consistent vs standard Laplacian on a particle block, to VTU")
     demo.add_argument("--out", default="runs/demo", help="output folder (default runs/demo)")
     demo.add_argument("--n", type=int, default=60, help="particles per side (default 60)")
@@ -96,7 +108,7 @@ def build_parser():
     run.set_defaults(func=_run)
     sweep = sub.add_parser("sweep", help="run a scene over a grid of overrides on Dask workers: "
                            "sweep.csv (cost, status, errors) and pareto.png")
-    sweep.add_argument("scene", help="scene file (TOML)")
+    sweep.add_argument("scene", help="scene file (TOML) or the name of a bundled case (sph list)")
     sweep.add_argument("--grid", action="append", required=True, metavar="SECTION.KEY=V1,V2,...",
                        help="a key and its values, read as --set reads them (repeatable: the "
                             "sweep runs every combination)")

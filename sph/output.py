@@ -248,28 +248,32 @@ def _point_array(name: str, value: Any, n: int) -> np.ndarray:
     return np.ascontiguousarray(arr)
 
 
-def _write_vtu(path: str, time: float, positions: Any, point_data: Mapping[str, Any]) -> None:
-    import pyvista as pv
-    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
-
+def _points3(positions: Any) -> np.ndarray:
     pos = np.asarray(positions, dtype=np.float64)
     if pos.ndim != 2 or pos.shape[1] not in (2, 3):
         raise ValueError(f"positions must have shape (N, 2), got {pos.shape}")
-    n = pos.shape[0]
-    points = np.zeros((n, 3), dtype=np.float64)
+    points = np.zeros((pos.shape[0], 3), dtype=np.float64)
     points[:, : pos.shape[1]] = pos
-    if pos.shape[1] == 2:
-        points[:, 2] = 0.0
-    arrays = {name: _point_array(name, value, n) for name, value in point_data.items()}
+    return points
 
-    cells = np.empty((n, 2), dtype=np.int64)
-    cells[:, 0] = 1
-    cells[:, 1] = np.arange(n, dtype=np.int64)
-    celltypes = np.full(n, int(pv.CellType.VERTEX), dtype=np.uint8)
-    grid = pv.UnstructuredGrid(cells.ravel(), celltypes, points)
+
+def _write_grid(path: str, points: np.ndarray, cells: np.ndarray, celltype: int,
+                point_data: Mapping[str, Any], time: float | None) -> None:
+    """One VTU writer for every file: cells of one type (each row a cell's point
+    indices), the point data, the time as field data "TimeValue"; appended raw data,
+    zlib level 1, written atomically."""
+    import pyvista as pv
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+
+    n = points.shape[0]
+    arrays = {name: _point_array(name, value, n) for name, value in point_data.items()}
+    cells = np.asarray(cells, dtype=np.int64)
+    flat = np.column_stack([np.full(len(cells), cells.shape[1], dtype=np.int64), cells]).ravel()
+    grid = pv.UnstructuredGrid(flat, np.full(len(cells), celltype, dtype=np.uint8), points)
     for name, arr in arrays.items():
         grid.point_data[name] = arr
-    grid.field_data["TimeValue"] = np.array([float(time)], dtype=np.float64)
+    if time is not None:
+        grid.field_data["TimeValue"] = np.array([float(time)], dtype=np.float64)
 
     writer = vtkXMLUnstructuredGridWriter()
     writer.SetInputData(grid)
@@ -282,6 +286,24 @@ def _write_vtu(path: str, time: float, positions: Any, point_data: Mapping[str, 
         writer.SetFileName(tmp)
         if writer.Write() != 1:
             raise OSError(f"VTK could not write {tmp!r}")
+
+
+def _write_vtu(path: str, time: float, positions: Any, point_data: Mapping[str, Any]) -> None:
+    import pyvista as pv
+
+    points = _points3(positions)
+    vertices = np.arange(points.shape[0], dtype=np.int64)[:, None]
+    _write_grid(path, points, vertices, int(pv.CellType.VERTEX), point_data, time)
+
+
+def write_triangles_vtu(path: str | os.PathLike, positions: Any, triangles: Any,
+                        point_data: Mapping[str, Any]) -> None:
+    """A triangle mesh (positions (N, 2), triangles (M, 3) point indices) with its
+    point data, through the writer of the particle frames (the FEM fields, fem.vtu)."""
+    import pyvista as pv
+
+    _write_grid(os.fspath(path), _points3(positions), np.asarray(triangles), int(pv.CellType.TRIANGLE),
+                point_data, None)
 
 
 def _remove_quietly(path: str) -> None:

@@ -166,6 +166,7 @@ import dataclasses
 import difflib
 import math
 import os
+from pathlib import Path
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -710,6 +711,7 @@ def _parse(raw: Any) -> Scene:
     tank = _parse_tank(top.table("tank", "tank"))
     numerics = _parse_numerics(top.table("numerics", "numerics"))
     water = _parse_water(top.raw("water", None), tank, numerics.dx)
+    _check_size(tank, water, numerics)
     surface = _parse_surface(top.table("surface", "surface"))
     # a moving lid drives the fluid through the viscous terms: its walls are no-slip
     free_slip = surface.free_surface and tank.lid_velocity == 0.0
@@ -1091,16 +1093,81 @@ def _set_path(root: dict, path: list[str | int], value: Any, key: str, text: str
 # --------------------------------------------------------------------------- #
 
 
+# a lower bound of a run's peak memory a particle (8.8 kB measured at 8 x 10^4 particles,
+# 10.2 kB at 3.2 x 10^5): a scene refused by it cannot fit; one it passes may still not
+BYTES_PER_PARTICLE = 6_000
+BYTES_BASE = 300e6  # the interpreter, numba, VTK
+MAX_SPACINGS = 1e7  # particle spacings along a tank side
+
+
+def machine_memory() -> float:
+    """This machine's physical memory in bytes (inf where it cannot be read)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return float("inf")
+
+
+def _check_size(tank: Tank, water: tuple[Water, ...], numerics: Numerics) -> None:
+    """Refuse, before anything is allocated, a scene whose particles cannot be
+    counted or would not fit in this machine's memory, naming the key to change."""
+    dx = numerics.dx
+    for key, side in (("tank.length", tank.length), ("tank.height", tank.height)):
+        spacings = side / dx
+        if not math.isfinite(spacings) or spacings > MAX_SPACINGS:
+            raise SceneError(key, f"{_fmt(side)} m is {spacings:.3g} particle spacings of numerics.dx = {_fmt(dx)} m; "
+                                  f"at most {MAX_SPACINGS:.0e}")
+    walls = 2.0 * (tank.length + tank.height) / dx
+    fluid = sum((w.x[1] - w.x[0]) * (w.y[1] - w.y[0]) for w in water) / dx**2
+    available = machine_memory()
+    need = BYTES_BASE + BYTES_PER_PARTICLE * (walls + fluid)
+    if need > available:
+        key = "numerics.dx" if fluid >= walls else ("tank.length" if tank.length >= tank.height else "tank.height")
+        raise SceneError(key, f"{fluid:.3g} fluid and {walls:.3g} wall particles need at least {need / 2**30:.3g} GiB, "
+                              f"more than this machine's {available / 2**30:.3g} GiB: a larger numerics.dx, or a "
+                              f"smaller tank or water region")
+
+
+CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
+
+
+def bundled_cases() -> dict[str, tuple[Path, str]]:
+    """{name: (path, description)} of the scene files in the repository's cases/."""
+    out = {}
+    for path in sorted(CASES_DIR.glob("*.toml")):
+        try:
+            raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+            continue
+        out[path.stem] = (path, str(raw.get("description", "")))
+    return out
+
+
+def resolve_scene(name_or_path: str | os.PathLike) -> str:
+    """The file of a scene given as a path or as the name of a bundled case
+    (``zhou_1999`` for cases/zhou_1999.toml): an existing path wins."""
+    source = os.fspath(name_or_path)
+    if isinstance(source, bytes):
+        source = os.fsdecode(source)
+    if os.path.exists(source) or os.sep in source or "/" in source or source.endswith(".toml"):
+        return source
+    bundled = CASES_DIR / f"{source}.toml"
+    if bundled.is_file():
+        return str(bundled)
+    names = ", ".join(bundled_cases()) or "none"
+    raise SceneError("", f"no scene file or bundled case named {source!r} (bundled cases: {names})",
+                     source=source)
+
+
 def load_scene(path: str | os.PathLike, overrides: Iterable[str] = ()) -> Scene:
-    """Read a TOML scene file, apply ``overrides`` and validate.
+    """Read a TOML scene file (or a bundled case by name, :func:`resolve_scene`),
+    apply ``overrides`` and validate.
 
     Every problem, including an unreadable file, text that is not UTF-8 and a TOML
     syntax error (with its line and column), is a :class:`SceneError` whose
     message starts with the file name.
     """
-    source = os.fspath(path)
-    if isinstance(source, bytes):
-        source = os.fsdecode(source)
+    source = resolve_scene(path)
     try:
         with open(source, "rb") as f:
             data = f.read()

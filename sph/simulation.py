@@ -249,7 +249,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
 
     checkpoint = load_checkpoint(out) if resume else None
     if resume and checkpoint is None:
-        raise FileNotFoundError(f"--resume: no checkpoint in {out}")
+        print(f"--resume: no checkpoint in {out}; starting from t = 0", file=sys.stderr)
     if checkpoint is not None:
         _check_resume(checkpoint, scene, out, n, times)
         state = State(checkpoint["positions"], checkpoint["velocity"], checkpoint["pressure"],
@@ -360,13 +360,14 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             probes.add(state.time, probe_values(scene.probes, pstate))
             diags.add(state.time, [dt, rep.iterations, rep.gmres_iterations, rep.pressure_change, *breakdown])
             stats.wall_clock = time.perf_counter() - wall0
+            framed = False
             if next_out < len(times) and state.time >= times[next_out] - 1e-12 * max(1.0, end):
                 frames.write(state.time, state.positions, frame_data(stepper, state, *last))
                 next_out += 1
-                probes.flush()
-                diags.flush()
+                framed = True
             c = scene.output
-            if ((c.checkpoint_steps and stats.steps % c.checkpoint_steps == 0)
+            # a checkpoint with every frame: an interrupted run loses at most one output interval
+            if (framed or (c.checkpoint_steps and stats.steps % c.checkpoint_steps == 0)
                     or (c.checkpoint_seconds and time.perf_counter() - last_checkpoint > c.checkpoint_seconds)):
                 checkpoint_now()
                 last_checkpoint = time.perf_counter()

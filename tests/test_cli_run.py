@@ -157,7 +157,8 @@ def test_an_error_while_writing_a_step_outputs_is_reported_as_such(tmp_path, mon
     assert len(frames) == 3
     for _, name in frames:
         pv.read(out / name)
-    assert load_checkpoint(out) is None  # none was due yet, and none of the half-written step
+    # the checkpoint is the last frame's (each frame has one), none of the half-written step
+    assert int(load_checkpoint(out)["next_output"]) == 3
 
 
 def test_an_interrupt_while_writing_a_step_outputs_leaves_no_checkpoint_of_it(tmp_path, monkeypatch):
@@ -185,7 +186,9 @@ def test_an_interrupt_while_writing_a_step_outputs_leaves_no_checkpoint_of_it(tm
     assert frames[-1][0] == pytest.approx(summary["final_time"])
     for _, name in frames:
         pv.read(out / name)
-    assert load_checkpoint(out) is None
+    # the checkpoint stands at the last frame completed before the cut one (frame 1 of
+    # 0, 1, 2): a resume writes frame 2 again
+    assert int(load_checkpoint(out)["next_output"]) == 2
 
 
 def _split_run_repeats_whole_run(scene, args, steps, tmp_path):
@@ -317,3 +320,35 @@ def test_sph_run_keeps_openblas_to_one_thread_unless_told():
             env["OPENBLAS_NUM_THREADS"] = preset
         out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
         assert out.stdout.strip() == expected
+
+
+def test_resume_without_a_checkpoint_starts_from_the_beginning(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", SCENE, "--out", str(out), *COARSE, "--set", "numerics.end_time=0.005", "--resume",
+                 "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "no checkpoint" in err and "starting from t = 0" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed" and summary["final_time"] == pytest.approx(0.005)
+
+
+def test_every_frame_has_a_checkpoint(tmp_path, monkeypatch):
+    """With the step and time cadences off, a checkpoint is still written with every
+    frame: a run killed anywhere loses at most one output interval."""
+    import sph.simulation as simulation
+
+    saved = []
+    original = simulation.save_checkpoint
+
+    def save(out, data):
+        saved.append((int(data["next_output"]), int(data["step"])))
+        return original(out, data)
+
+    monkeypatch.setattr(simulation, "save_checkpoint", save)
+    out = tmp_path / "run"
+    assert main(["run", SCENE, "--out", str(out), *COARSE, "--set", "output.interval=0.002",
+                 "--set", "numerics.end_time=0.01", "--set", "output.checkpoint_steps=0",
+                 "--set", "output.checkpoint_seconds=0", "--quiet"]) == 0
+    frames = read_pvd(out / "particles.pvd")
+    assert len(frames) == 6
+    assert sorted({n for n, _ in saved}) == list(range(2, 7))  # after frames 1, 2, ... 5 (and the last)

@@ -978,3 +978,31 @@ def test_disorder_moves_fluid_only_within_its_bound_and_is_seeded():
     assert (d[~fluid] == 0).all()
     assert (moved[0].positions == moved[1].positions).all()
     assert not (moved[0].positions == moved[2].positions).all()
+
+
+@pytest.mark.parametrize("override, key", [
+    ("tank.height=1e308", "tank.height"),  # no particle count at all
+    ("tank.length=1e12", "tank.length"),  # 5e13 spacings
+    ("numerics.dx=1e-300", "tank.length"),
+    ("numerics.dx=0.0001", "numerics.dx"),  # 7e7 fluid particles: far beyond any 2-core machine's memory
+])
+def test_a_scene_too_large_to_build_is_refused_before_anything_is_allocated(override, key):
+    from pathlib import Path
+
+    from sph.scene import load_scene
+
+    zhou = Path(__file__).resolve().parents[1] / "cases" / "zhou_1999.toml"
+    with pytest.raises(SceneError) as err:
+        load_scene(zhou, overrides=[override])
+    assert err.value.key == key
+
+
+def test_bundled_cases_by_name():
+    from sph.scene import bundled_cases, load_scene
+
+    cases = bundled_cases()
+    assert {"zhou_1999", "martin_moyce_square", "hydrostatic_tank"} <= set(cases)
+    assert all(description for _, description in cases.values())
+    assert load_scene("zhou_1999").name == "zhou_1999"
+    with pytest.raises(SceneError, match="bundled cases: .*zhou_1999"):
+        load_scene("zhou")

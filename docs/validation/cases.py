@@ -1,17 +1,35 @@
-"""The validation matrix: cases x schemes x resolutions (docs/validation.md)."""
+"""The validation matrix (docs/validation.md): cases x schemes x resolutions x lattices.
+
+Failures and impact peaks at a stability limit are chance events of the particle
+lattice, so each case runs as an ensemble: the regular lattice (seed 0) and lattices
+moved by a seeded 1%-of-dx disorder (seeds 1, 2, ...). Every run uses the case
+file's numerics, which are the solver's defaults; only dx, the scheme and the
+lattice change.
+"""
+SCHEMES = ("implicit", "explicit")
+SEEDS = {"case": range(7), "paper": range(1)}  # regular lattice + six seeds; the paper's dx: regular only
 CASES = {
-    # case file: (coarse dx, default dx)
-    "martin_moyce_square": (0.00285, 0.0019),
-    "martin_moyce_2to1": (0.00285, 0.0019),
-    "zhou_1999": (0.03, 0.02),
-    "janosi_wet_bed": (0.0095, 0.0063),
+    # case file: {resolution label: dx}
+    "martin_moyce_square": {"case": 0.0019, "paper": 0.00095},  # a/30, a/60
+    "martin_moyce_2to1": {"case": 0.0019},  # a/30
+    "zhou_1999": {"case": 0.02, "paper": 0.0118},  # the paper's 5,200 fluid particles
+    "janosi_wet_bed": {"case": 0.0063},
 }
-SCHEMES = {"implicit": ["numerics.scheme=implicit", "numerics.courant=0.12", "physics.shifting=0.08"],
-           "explicit": ["numerics.scheme=explicit", "numerics.courant=0.05", "physics.shifting=0.10"]}
+WET_BED_SEEDS = range(1)  # no digitised measurements: one lattice per scheme
 
 
 def runs():
-    for case, dxs in CASES.items():
-        for label, dx in zip(("coarse", "default"), dxs):
-            for scheme, sets in SCHEMES.items():
-                yield case, label, scheme, [f"numerics.dx={dx}", *sets]
+    """(case, resolution label, scheme, seed, --set values) of every run."""
+    for case, resolutions in CASES.items():
+        for label, dx in resolutions.items():
+            seeds = WET_BED_SEEDS if case == "janosi_wet_bed" else SEEDS[label]
+            for scheme in SCHEMES:
+                for seed in seeds:
+                    sets = [f"numerics.dx={dx}", f"numerics.scheme={scheme}"]
+                    if seed:
+                        sets += ["numerics.disorder=0.01", f"numerics.seed={seed}"]
+                    yield case, label, scheme, seed, sets
+
+
+def folder_name(case, label, scheme, seed):
+    return f"{case}_{label}_{scheme}_seed{seed}"

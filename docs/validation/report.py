@@ -1,6 +1,7 @@
-"""docs/validation.md and its plots from the runs of docs/validation/run.py."""
+"""docs/validation.md and its figures from the runs of docs/validation/run.py."""
 import json
 import sys
+from collections import defaultdict
 from pathlib import Path
 
 import matplotlib
@@ -10,44 +11,84 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cases import runs  # noqa: E402
+from cases import CASES, folder_name, runs  # noqa: E402
 from sph import validation as V  # noqa: E402
 from sph.output import read_pvd  # noqa: E402
 from sph.scene import load_scene  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
-STYLE = {("coarse", "implicit"): ("C0", "--"), ("default", "implicit"): ("C0", "-"),
-         ("coarse", "explicit"): ("C3", "--"), ("default", "explicit"): ("C3", "-")}
-MM = {"martin_moyce_square": ("square", 1.0), "martin_moyce_2to1": ("2to1", 2.0)}
+COLOR = {"implicit": "C0", "explicit": "C3"}
+LINE = {"case": "-", "paper": ":"}
+MM = {"martin_moyce_square": ("square", 1.0, 0.057), "martin_moyce_2to1": ("2to1", 2.0, 0.05715)}
 
 
 def load_run(folder):
     summary = json.loads((folder / "summary.json").read_text())
-    probes = np.genfromtxt(folder / "probes.csv", delimiter=",", names=True)
+    probes = V.read_probes(folder / "probes.csv")
     return summary, probes
 
 
-def martin_moyce_rows(base, figdir, case):
-    column, n2 = MM[case]
+def ensembles(base, case):
+    """{(resolution, scheme): [(seed, summary, probes), ...]} of the runs that exist."""
+    out = defaultdict(list)
+    for c, label, scheme, seed, _ in runs():
+        folder = base / folder_name(c, label, scheme, seed)
+        if c == case and (folder / "summary.json").exists():
+            out[(label, scheme)].append((seed, *load_run(folder)))
+    return out
+
+
+def median_worst(values, worst=max):
+    v = [x for x in values if np.isfinite(x)]
+    return (float(np.median(v)), float(worst(v))) if v else (float("nan"), float("nan"))
+
+
+def fmt(pair, digits=2, pct=False):
+    m, w = pair
+    if not np.isfinite(m):
+        return "-"
+    if pct:
+        return f"{100 * m:.1f}% / {100 * w:.1f}%"
+    return f"{m:.{digits}f} / {w:.{digits}f}"
+
+
+def run_facts(members):
+    done = [s for _, s, _ in members if s["status"] == "completed"]
+    clock = np.median([s["wall_clock_s"] for _, s, _ in members])
+    its = np.median([s["iterations_mean"] for _, s, _ in members])
+    failed = [f"seed {seed}: {s['status'].removeprefix('diverged: ')} at t = {s['final_time']:.3f} s"
+              for seed, s, _ in members if s["status"] != "completed"]
+    return f"{len(done)} of {len(members)}", members[0][1]["fluid_particles"], its, clock, failed
+
+
+def martin_moyce_section(base, figdir, case):
+    column, n2, a = MM[case]
     exp = V.martin_moyce(column)
-    a = 0.057 if column == "square" else 0.05715
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     ax[0].plot(*exp["front"], "ko", label="Martin & Moyce 1952")
     ax[1].plot(*exp["height"], "ko", label="Martin & Moyce 1952")
-    rows = []
-    for c, label, scheme, sets in runs():
-        if c != case or not (base / f"{c}_{label}_{scheme}" / "summary.json").exists():
-            continue
-        folder = base / f"{c}_{label}_{scheme}"
-        summary, p = load_run(folder)
-        dx = summary["scene"]["numerics"]["dx"]
-        model = V.martin_moyce_model(p["time"], p["front"], p["residual_height"], a, n2, dx)
-        color, ls = STYLE[(label, scheme)]
-        name = f"{scheme}, dx = a/{a / dx:.0f}"
-        ax[0].plot(*model["front"], color=color, ls=ls, label=name)
-        ax[1].plot(*model["height"], color=color, ls=ls, label=name)
-        e = V.martin_moyce_errors(model, exp)
-        rows.append((case, f"a/{a / dx:.0f}", scheme, summary, e["front"], e["height"]))
+    rows, notes = [], []
+    for (label, scheme), members in sorted(ensembles(base, case).items()):
+        errors = []
+        for seed, s, p in members:
+            if s["status"] != "completed":
+                continue
+            dx = s["scene"]["numerics"]["dx"]
+            model = V.martin_moyce_model(p["time"], p["front"], p["residual_height"], a, n2, dx)
+            errors.append(V.martin_moyce_errors(model, exp))
+            if seed == 0:
+                name = f"{scheme}, a/{a / dx:.0f}"
+                ax[0].plot(*model["front"], color=COLOR[scheme], ls=LINE[label], label=name)
+                ax[1].plot(*model["height"], color=COLOR[scheme], ls=LINE[label], label=name)
+        done, particles, its, clock, failed = run_facts(members)
+        dx = members[0][1]["scene"]["numerics"]["dx"]
+        rows.append(f"| a/{a / dx:.0f} | {scheme} | {particles} | {done} | {its:.1f} | {clock:.0f} s | "
+                    f"{fmt(median_worst([e['lead'] for e in errors], min), pct=True)} | "
+                    f"{fmt(median_worst([e['delay'][0] for e in errors]))} | "
+                    f"{fmt(median_worst([e['delay'][1] for e in errors]), pct=True)} | "
+                    f"{fmt(median_worst([e['front']['max_relative'] for e in errors]), pct=True)} | "
+                    f"{fmt(median_worst([e['height']['max_relative'] for e in errors]), pct=True)} |")
+        notes += [f"- a/{a / dx:.0f}, {scheme}: {f}" for f in failed]
     ax[0].set(xlabel="T = n t sqrt(g/a)", ylabel="Z = x_front / a", xlim=(0, 3.5), title=f"{case}: surge front")
     ax[1].set(xlabel="tau = t sqrt(g/a)", ylabel="h(x=0) / (n^2 a)", xlim=(0, 3.5), title=f"{case}: residual height")
     for x in ax:
@@ -56,36 +97,57 @@ def martin_moyce_rows(base, figdir, case):
     fig.tight_layout()
     fig.savefig(figdir / f"{case}.png", dpi=90)
     plt.close(fig)
-    return rows
+    head = ["| dx | scheme | fluid particles | completed | iterations/step | wall-clock (median) | "
+            "front lead, smallest | start delay dT | error after dT | front error, no delay | height error |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
+    return head + rows, notes
 
 
-def zhou_rows(base, figdir):
+def zhou_section(base, figdir):
     exp = V.zhou()
     fig, ax = plt.subplots(3, 1, figsize=(9, 10))
     for i, name in enumerate(("H1", "H2", "P")):
         ax[i].plot(*exp[name], "k.", ms=4, label=f"Zhou et al. 1999 (t0 = {V.ZHOU_T0} s)")
-    rows = []
-    for c, label, scheme, sets in runs():
-        folder = base / f"{c}_{label}_{scheme}"
-        if c != "zhou_1999" or not (folder / "summary.json").exists():
-            continue
-        summary, p = load_run(folder)
-        model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"])
-        color, ls = STYLE[(label, scheme)]
-        dx = summary["scene"]["numerics"]["dx"]
-        for i, name in enumerate(("H1", "H2", "P")):
-            ax[i].plot(*model[name], color=color, ls=ls, lw=1, label=f"{scheme}, dx = {dx} m")
-        e = V.zhou_errors(model, exp)
-        rows.append((f"dx = {dx}", scheme, summary, e["H1"], e["H2"], *e["rise"], *e["peak"], e["noise"]))
+    rows, notes = [], []
+    for (label, scheme), members in sorted(ensembles(base, "zhou_1999").items()):
+        errors = []
+        for seed, s, p in members:
+            if s["status"] != "completed":
+                continue
+            model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"])
+            errors.append(V.zhou_errors(model, exp))
+            if seed == 0:
+                dx = s["scene"]["numerics"]["dx"]
+                sensor = V.moving_average(*model["P"], V.ZHOU_SENSOR_WINDOW)
+                for i, series in enumerate((model["H1"], model["H2"], sensor)):
+                    ax[i].plot(*series, color=COLOR[scheme], ls=LINE[label], lw=1, label=f"{scheme}, dx = {dx} m")
+        done, particles, its, clock, failed = run_facts(members)
+        dx = members[0][1]["scene"]["numerics"]["dx"]
+        rows.append(f"| {dx} | {scheme} | {particles} | {done} | {its:.1f} | {clock:.0f} s | "
+                    f"{fmt(median_worst([e['rise'][0] for e in errors]))} | "
+                    f"{fmt(median_worst([e['peak'][0][1] for e in errors]))} | "
+                    f"{fmt(median_worst([e['plateau'][0] for e in errors], min))} | "
+                    f"{fmt(median_worst([e['second_peak'][0][0] for e in errors]))} | "
+                    f"{fmt(median_worst([e['H1']['rms'] for e in errors]), 3)} | "
+                    f"{fmt(median_worst([e['H2']['rms'] for e in errors]), 3)} | "
+                    f"{fmt(median_worst([e['noise'] for e in errors]), 3)} |")
+        notes += [f"- dx = {dx}, {scheme}: {f}" for f in failed]
     for i, (name, yl) in enumerate((("H1", "h/H at x = 2.725 m"), ("H2", "h/H at x = 2.228 m"),
                                     ("P", "p/(rho g H), right wall 0.115-0.205 m"))):
-        ax[i].set(xlabel="t sqrt(g/H)", ylabel=yl, xlim=(0, 8), ylim=(-0.3, 2.0) if name == "P" else (0, 0.8))
+        ax[i].set(xlabel="t sqrt(g/H)", ylabel=yl, xlim=(0, 8), ylim=(-0.2, 1.5) if name == "P" else (0, 0.8))
         ax[i].legend(fontsize=7)
         ax[i].grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(figdir / "zhou_1999.png", dpi=90)
     plt.close(fig)
-    return rows
+    record = exp["P"]
+    head = [f"| dx | scheme | fluid particles | completed | iterations/step | wall-clock (median) | "
+            f"rise ({V.first_rise(*record):.2f}) | first peak ({V.first_peak(*record)[1]:.2f}) | "
+            f"plateau ({V.window_mean(*record, V.ZHOU_PLATEAU):.2f}) | "
+            f"second-peak time ({V.window_peak(*record, V.ZHOU_SECOND_PEAK)[0]:.2f}) | H1 RMS | H2 RMS | "
+            f"pressure noise |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    return head + rows, notes
 
 
 def particle_frame(folder, t):
@@ -97,22 +159,23 @@ def particle_frame(folder, t):
 
 
 def zhou_snapshots(base, figdir):
-    """Pressure field of the impact, rendered off-screen with pyvista."""
+    """The pressure field of the impact, rendered off-screen with pyvista."""
     import pyvista as pv
 
-    folder = base / "zhou_1999_default_implicit"
+    folder = base / folder_name("zhou_1999", "case", "implicit", 0)
     if not (folder / "summary.json").exists():
         return []
     _, p = load_run(folder)
-    rise = V.first_rise(p["time"], p["P"] / (1000 * 9.81 * V.ZHOU_H))
+    model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"])
+    rise = V.first_rise(*V.moving_average(*model["P"], V.ZHOU_SENSOR_WINDOW)) / np.sqrt(9.81 / V.ZHOU_H)
     names = []
-    for t in ((rise + 0.05, rise + 0.3) if np.isfinite(rise) else (0.8, 1.1)):
+    for t in ((rise + 0.05, rise + 0.3) if np.isfinite(rise) else (0.7, 1.0)):
         time, m = particle_frame(folder, t)
         m.point_data["p/(rho g H)"] = m.point_data["pressure"] / (1000 * 9.81 * V.ZHOU_H)
         plotter = pv.Plotter(off_screen=True, window_size=(1200, 420))
         plotter.add_mesh(m, scalars="p/(rho g H)", clim=(0, 1.2), cmap="viridis", point_size=9,
                          render_points_as_spheres=True, scalar_bar_args={"title": "p / (rho g H)"})
-        plotter.add_text(f"Zhou, implicit, t = {time:.2f} s (wall-pressure rise at {rise:.2f} s)", font_size=10)
+        plotter.add_text(f"Zhou, implicit, dx = 0.02 m, t = {time:.2f} s", font_size=10)
         plotter.view_xy()
         plotter.camera.focal_point = (2.6, 0.35, 0.0)
         plotter.camera.position = (2.6, 0.35, 3.0)
@@ -129,13 +192,13 @@ def wet_bed(base, figdir):
     scene = load_scene(ROOT / "cases" / "janosi_wet_bed.toml")
     times = scene.output.frames
     fig, ax = plt.subplots(len(times), 1, figsize=(10, 2.2 * len(times)), sharex=True)
-    have = False
-    for scheme, color in (("implicit", "C0"), ("explicit", "C3")):
-        folder = base / f"janosi_wet_bed_default_{scheme}"
-        if not (folder / "summary.json").exists():
-            continue
-        have = True
-        dx = json.loads((folder / "summary.json").read_text())["scene"]["numerics"]["dx"]
+    rows = []
+    for (label, scheme), members in sorted(ensembles(base, "janosi_wet_bed").items()):
+        seed, s, _ = members[0]
+        folder = base / folder_name("janosi_wet_bed", label, scheme, seed)
+        dx = s["scene"]["numerics"]["dx"]
+        rows.append(f"| {dx} | {scheme} | {s['fluid_particles']} | {s['steps']} | {s['iterations_mean']:.1f} | "
+                    f"{s['wall_clock_s']:.0f} s | {s['status']} | {s['final_time']:.3f} s |")
         for a, t in zip(ax, times):
             time, m = particle_frame(folder, t)
             a.set(ylabel="y [m]", title=f"t = {t:.2f} s", xlim=(0, 2.5), ylim=(0, 0.2))
@@ -143,14 +206,10 @@ def wet_bed(base, figdir):
                 continue
             fluid = m.point_data["kind"] == 0
             x, y = m.points[fluid, 0], m.points[fluid, 1]
-            bins = np.arange(0, 3.93 + dx, dx)
-            idx = np.digitize(x, bins)
+            bins = np.arange(0, scene.tank.length + dx, dx)
             top = np.full(len(bins), np.nan)
-            np.fmax.at(top, idx - 1, y + 0.5 * dx)
-            a.plot(bins + 0.5 * dx, top, color=color, lw=1, label=f"{scheme}")
-    if not have:
-        plt.close(fig)
-        return None
+            np.fmax.at(top, np.digitize(x, bins) - 1, y + 0.5 * dx)
+            a.plot(bins + 0.5 * dx, top, color=COLOR[scheme], lw=1, label=scheme)
     for a in ax:
         if a.lines:
             a.legend(fontsize=8)
@@ -158,65 +217,56 @@ def wet_bed(base, figdir):
     fig.tight_layout()
     fig.savefig(figdir / "janosi_wet_bed.png", dpi=90)
     plt.close(fig)
-    return "janosi_wet_bed.png"
-
-
-def pct(x):
-    return f"{100 * x:.1f}%" if np.isfinite(x) else "-"
+    head = ["| dx | scheme | fluid particles | steps | iterations/step | wall-clock | status | reached t |",
+            "|---|---|---|---|---|---|---|---|"]
+    return head + rows
 
 
 def write_report(base, docs):
     figdir = docs / "validation" / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
-    lines = ["# Validation against the experiments", "",
-             "Generated by `python docs/validation/run.py` (runs in `runs/validation/`, not committed).",
-             "Each case runs with the implicit scheme (C = 0.12, shifting 0.08) and the explicit",
-             "scheme (C = 0.05, shifting 0.10) at two resolutions; all other keys are the case",
-             "file's (consistent operators, paper weight; artificial viscosity c_a = 0.05 with the",
-             "pressure floor for Martin & Moyce, c_a = 0.2 without it for Zhou and the wet bed).",
-             "What the numbers mean, and where model and experiment differ: docs/validation_notes.md.", ""]
-    lines += ["## Martin & Moyce 1952: dry-bed collapse", "",
-              "Errors over the experimental points up to T = 3 (front) and tau = 3 (height): the",
-              "largest relative error and the RMS of the differences in Z and in h/h0.", "",
-              "| case | dx | scheme | fluid particles | steps | iterations/step | wall-clock | status | front: max rel. error | front RMS (Z) | height: max rel. error | height RMS |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    paper = {case: r["paper"] for case, r in CASES.items() if "paper" in r}
+    lines = [
+        "# Validation against the experiments", "",
+        "Every case runs at the defaults (the case files set only geometry, resolution, end time,",
+        "output and probes): frictionless walls, c_a = 0.2 between fluid particles, the implicit",
+        "scheme at C = 0.12 with Anderson mixing, the explicit one at C = 0.05. Each row is an",
+        "ensemble: the regular lattice and six lattices moved by a seeded 1%-of-dx disorder at the",
+        "case file's resolution, the regular lattice alone at the source paper's "
+        f"({', '.join(f'{c} dx = {dx}' for c, dx in paper.items())}).",
+        "Cells give the median / the worst member over the completed runs. Wall-clock: one thread",
+        "each, two runs at a time on a 2-core machine.", "",
+        "Regenerate: `python docs/validation/run.py` (runs in `runs/validation/`, resumable; about",
+        "an hour on 2 cores), or `--report-only` to rebuild this page from existing runs.", ""]
+    lines += ["## Martin & Moyce 1952: collapse of a column on a dry bed", "",
+              "The front over the experimental points up to T = 3: its smallest lead over the",
+              "measurements (positive: ahead at every point), the start delay dT in [0, 0.35] that brings",
+              "it closest (instant-release models lead the experiment's lifted gate by 0.2-0.3) and the",
+              "largest relative error left after it; the largest relative errors of the front and of",
+              "the residual height without a delay.", ""]
     for case in MM:
-        for case_, dx, scheme, s, f, h in martin_moyce_rows(base, figdir, case):
-            lines.append(f"| {case_} | {dx} | {scheme} | {s['fluid_particles']} | {s['steps']} | "
-                         f"{s['iterations_mean']:.1f} | {s['wall_clock_s']:.0f} s | {s['status']} | "
-                         f"{pct(f['max_relative'])} | {f['rms']:.3f} | {pct(h['max_relative'])} | {h['rms']:.3f} |")
-    lines += [""] + [f"![{case}](validation/figures/{case}.png)" for case in MM] + [""]
+        rows, notes = martin_moyce_section(base, figdir, case)
+        lines += [f"### {case}", ""] + rows + [""] + notes + ([""] if notes else [])
+        lines += [f"![{case}](validation/figures/{case}.png)", ""]
+    rows, notes = zhou_section(base, figdir)
     lines += ["## Zhou et al. 1999: dam break against a wall", "",
-              f"Experimental clock offset t0 = {V.ZHOU_T0} s for all three records (data/README.md).",
-              "H1, H2: RMS of (h_model - h_exp)/H over the points up to t sqrt(g/H) = 6. Wall pressure:",
-              "first rise (p > 0.25 rho g H) and first peak (largest value within 1 of the rise), in",
-              "t sqrt(g/H) and p/(rho g H); noise: RMS of p/(rho g H) minus its moving average over 0.2.", "",
-              "| dx | scheme | fluid particles | steps | iterations/step | wall-clock | status | H1 RMS | H2 RMS | rise (model / exp) | first peak T (model / exp) | peak p (model / exp) | P noise |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for dx, scheme, s, h1, h2, rm, re, pm, pe, noise in zhou_rows(base, figdir):
-        lines.append(f"| {dx} | {scheme} | {s['fluid_particles']} | {s['steps']} | {s['iterations_mean']:.1f} | "
-                     f"{s['wall_clock_s']:.0f} s | {s['status']} | {h1['rms']:.3f} | {h2['rms']:.3f} | "
-                     f"{rm:.2f} / {re:.2f} | {pm[0]:.2f} / {pe[0]:.2f} | {pm[1]:.2f} / {pe[1]:.2f} | {noise:.3f} |")
-    lines += ["", "![zhou](validation/figures/zhou_1999.png)", ""]
+              f"The gate opens at t0 = {V.ZHOU_T0} s on the record's clock (data/README.md). The model's",
+              "wall pressure (the mean over the sensor's 0.115-0.205 m) is read through a sensor of",
+              f"{V.ZHOU_SENSOR_WINDOW} in t sqrt(g/H) (25 ms), the digitised record's resolution:",
+              "rise (first p > 0.25 rho g H), first peak (largest within 1 after the rise), plateau",
+              f"(mean over t sqrt(g/H) in {list(V.ZHOU_PLATEAU)}) and second-peak time (largest in",
+              f"{list(V.ZHOU_SECOND_PEAK)}), with the record's values in the headings. H1, H2: RMS of",
+              "(h_model - h_exp)/H up to t sqrt(g/H) = 6. Noise: RMS of the raw pressure minus its",
+              "moving average over 0.2. Times in t sqrt(g/H), pressures in rho g H.", ""]
+    lines += rows + [""] + notes + ([""] if notes else [])
+    lines += ["![zhou](validation/figures/zhou_1999.png)", ""]
     snaps = zhou_snapshots(base, figdir)
     if snaps:
-        lines += ["Pressure field at the impact (implicit, default resolution; pyvista, off-screen):", ""]
+        lines += ["The pressure field after the impact (implicit, dx = 0.02 m, regular lattice):", ""]
         lines += [f"![zhou pressure](validation/figures/{name})" for name in snaps] + [""]
-    wb = wet_bed(base, figdir)
-    lines += ["## Janosi et al. 2004: wet bed", "",
-              "No digitised data exists (data/README.md); the free surface (top of the fluid",
-              "per dx-wide column) at the paper's four times, for comparison with its published figures.", ""]
-    lines += ["| dx | scheme | fluid particles | steps | iterations/step | wall-clock | status | reached t |",
-              "|---|---|---|---|---|---|---|---|"]
-    for c, label, scheme, sets in runs():
-        folder = base / f"{c}_{label}_{scheme}"
-        if c != "janosi_wet_bed" or not (folder / "summary.json").exists():
-            continue
-        s, _ = load_run(folder)
-        lines.append(f"| {s['scene']['numerics']['dx']} | {scheme} | {s['fluid_particles']} | {s['steps']} | "
-                     f"{s['iterations_mean']:.1f} | {s['wall_clock_s']:.0f} s | {s['status']} | {s['final_time']:.3f} s |")
-    lines.append("")
-    if wb:
-        lines += [f"![wet bed](validation/figures/{wb})", ""]
+    lines += ["## Janosi et al. 2004: dam break over a wet bed", "",
+              "No digitised measurements exist (data/README.md): the free surface (the top of the",
+              "fluid in each dx-wide column) at the paper's four times, to hold against its figures.", ""]
+    lines += wet_bed(base, figdir) + ["", "![wet bed](validation/figures/janosi_wet_bed.png)", ""]
     (docs / "validation.md").write_text("\n".join(lines) + "\n")
     return docs / "validation.md"
