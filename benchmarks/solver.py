@@ -66,7 +66,7 @@ from sph.stepping import State, Stepper, configure_threads
 
 ROOT = Path(__file__).resolve().parents[1]
 PHASES = {  # phase: the functions that do it ("module:owner.function"), looked up when timed
-    "neighbours": ["sph.neighbours:VerletList.search", "sph.geometry:restrict"],  # (restrict: trees before session 8)
+    "neighbours": ["sph.neighbours:VerletList.search", "sph.geometry:restrict"],  # (restrict: older trees)
     "operators": ["sph.geometry:build_operators", "sph.geometry:quadratic_gradient", "sph.geometry:_kernel_arrays"],
     "surface": ["sph.geometry:free_surface", "sph.geometry:dry_walls"],
     "assembly": ["sph.pressure:assemble"],
@@ -132,12 +132,12 @@ def advance(st, s, steps, loop=None):
     for _ in range(steps):
         dt = st.time_step(s)
         s, rep = st.step(s, dt, geom)
-        if loop is not None and "closing" in rep.seconds:  # (trees before session 12 do not split it)
+        if loop is not None and "closing" in rep.seconds:  # (older trees do not split it)
             loop.append(rep.seconds["geometry"] + rep.seconds["pass"] + (carried if geom is not None else 0.0))
             carried = rep.seconds["closing"]
         if hasattr(st, "after_step"):
             s, geom = st.after_step(s, rep, dt)
-        else:  # trees before session 8 (--versions)
+        else:  # older trees (--versions)
             s = st.shift(s, rep.geometry, dt)
             geom = None if getattr(st, "shifts_after_step", getattr(st, "shifts", True)) else rep.geometry
         its += rep.iterations

@@ -33,7 +33,7 @@ def relative_errors(p_sph, p_ref, scale):
 
 def cell_centres(x0, x1, y0, y1, dx):
     """Centres of the dx cells filling [x0,x1] x [y0,y1]: the SPH fluid
-    particle positions of METHOD.md section 8, as an (N, 2) array."""
+    particle positions of the lattice fill (sph.particles), as an (N, 2) array."""
     nx, ny = int(round((x1 - x0) / dx)), int(round((y1 - y0) / dx))
     x, y = np.meshgrid(x0 + (np.arange(nx) + 0.5) * dx,
                        y0 + (np.arange(ny) + 0.5) * dx)

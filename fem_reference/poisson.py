@@ -1,5 +1,5 @@
 """P2 finite-element Poisson solver on a rectangle: the reference for the SPH
-pressure Poisson solve (METHOD.md sections 4 and 9).
+pressure Poisson solve (docs/method.md section 4).
 
 Problem and sign conventions
 ----------------------------
@@ -233,7 +233,7 @@ def dam_break_mesh(H, L, h=None, refine_levels=None, uniform_refinements=0):
 
 def dam_break_reference(H, L, rho=1000.0, g=9.81, h=None, refine_levels=None,
                         uniform_refinements=0):
-    """First pressure solve of a dam break (METHOD.md section 9): Laplace on
+    """First pressure solve of a dam break: Laplace on
     the column [0,L] x [0,H], left wall and bed Neumann (rho g . n), top and
     gate face x = L free (p = 0)."""
     mesh = dam_break_mesh(H, L, h, refine_levels, uniform_refinements)

@@ -1,4 +1,4 @@
-"""Acceleration of the implicit fixed-point loop (METHOD.md section 6).
+"""Acceleration of the implicit fixed-point loop (docs/method.md section 6).
 
 The implicit step iterates x -> G(x), where x holds the fluid positions and
 velocities and G is one pass (predictor, pressure solve, corrector). The paper

@@ -1,7 +1,7 @@
 """``sph fem``: the scene's first pressure solve, SPH against the FEM reference.
 
 At t = 0+ every particle at rest has u* = g dt, so D(u*) = 0 and the pressure
-equation is the Laplace problem on the water region (METHOD.md section 9): p = 0
+equation is the Laplace problem on the water region: p = 0
 on the free sides, n . grad p = rho g . n on the walls. The FEM solves it with P2
 elements on the same rectangle, graded towards the corners where a free side
 meets a wall (the singular corners).

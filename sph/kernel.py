@@ -1,4 +1,4 @@
-"""Smoothing kernels W(r) and dW/dr with compact support h (METHOD.md section 2).
+"""Smoothing kernels W(r) and dW/dr with compact support h (docs/method.md section 2).
 
 Kernels are identified by an integer code so that numba kernels can take them
 as a plain argument:

@@ -8,8 +8,7 @@ fresh mapping and unmaps it on free, and trims freed memory from the top of the 
 either way the next pass's arrays are faulted in and zeroed page by page by the
 kernel. At 10^5 particles that was 2.0-2.5 s of system time in 8 passes, and at
 10^6 every pair array is above 32 MB. Keeping freed memory in the heap makes a pass
-at 10^5 particles 13-17% cheaper, and one at 10^6 about 1.8x cheaper with the session's other
-changes (docs/performance.md, session 6). The price: the process keeps its
+at 10^5 particles 13-17% cheaper, and one at 10^6 markedly cheaper. The price: the process keeps its
 high-water mark until it exits (a whole Zhou run at 5,600 particles peaked at 488 MB
 against 353 MB; 5 steps at 10^6 at 8.4 against 8.2 GB)."""
 import ctypes

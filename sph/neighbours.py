@@ -1,12 +1,12 @@
 """Neighbour search with cell-linked lists (numba), giving CSR pair arrays.
 
 Row i of the result lists every particle j != i with r_ij < h (strict), by
-increasing j, with the pair geometry METHOD.md section 2 uses:
+increasing j, with the pair geometry docs/method.md section 2 uses:
 
     r_ij = |r_i - r_j|,   e_ij = (r_i - r_j) / r_ij   (e_ij = 0 where r_ij = 0).
 
 Particles with ``active[i] == False`` have empty rows and appear in no row:
-they are outside the fluid (dry wall particles, METHOD.md section 5 (d)).
+they are outside the fluid (dry wall particles, docs/method.md section 5 (d)).
 
 :class:`VerletList` gives the same lists from candidate pairs within h + skin,
 searched again only when a particle has moved more than skin/2 since the last

@@ -1,4 +1,4 @@
-"""SPH derivative operators (METHOD.md section 3): consistent and standard.
+"""SPH derivative operators (docs/method.md section 3): consistent and standard.
 
 Every operator is a sum over the pairs of a particle's row with per-pair
 coefficients, so that the operator and the pressure matrix built from it are

@@ -1,4 +1,4 @@
-"""Initial particle sets (METHOD.md section 8).
+"""Initial particle sets: fluid at the centres of a dx grid, one wall layer at spacing dx.
 
 Fluid particles sit at the centres of a dx grid filling each water rectangle (so
 its area is exactly count x dx^2). Wall particles lie on the wall lines of the

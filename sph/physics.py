@@ -1,4 +1,4 @@
-"""The momentum terms of METHOD.md section 1, one function per physical term.
+"""The momentum terms of docs/method.md section 1, one function per physical term.
 
 Each term is computed only when the scene asks for it: the stepping calls a term
 only if its coefficient is non-zero (viscosity, artificial viscosity c_a,

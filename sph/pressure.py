@@ -1,4 +1,4 @@
-"""The pressure Poisson equation (METHOD.md section 4): CSR assembly and solve.
+"""The pressure Poisson equation (docs/method.md section 4): CSR assembly and solve.
 
 Unknowns are the interior fluid particles and the wet wall particles; free-surface
 particles carry a known (Dirichlet) pressure, 0 in a flow, and dry wall particles
@@ -164,15 +164,15 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
 
 # a kept preconditioner is rebuilt once the extra applications it has cost add up to
 # this: at 5,600 unknowns an LU build costs about 40 applications (an ILU build 55-75);
-# for the LU on captured Zhou systems 20 or 80 is no better (docs/performance.md, session 8)
+# for the LU on captured Zhou systems 20 or 80 is no better
 REBUILD_APPLICATIONS = 40
 
 
-# numerics.correct_changed_rows (the default since session 9): a kept preconditioner
+# numerics.correct_changed_rows (default true): a kept preconditioner
 # is corrected, solve by solve, on the rows of the matrix that changed most since it
 # was built. On the explicit Zhou impact a complete factor one step old needs 23
 # applications where a fresh one needs 1; the change is concentrated in a few rows,
-# and corrected on them it needs 8 (docs/performance.md, sessions 6 and 9)
+# and corrected on them it needs 8
 CHANGED_ROW_TOLERANCE = 0.05  # a row whose 2-norm changed by more than this fraction
 CHANGED_ROWS_MAX = 400  # at most this many rows, the largest changes (400 against 200: -15% per solve)
 
@@ -285,7 +285,7 @@ def _preconditioner(A, kind):
         # The symmetric structure makes it 2.6x cheaper to build than with partial
         # pivoting, 1.6x cheaper than the ILU above on the Zhou and strip-tank systems
         # (not in square domains, where it also takes twice the ILU's memory), and a
-        # fresh factor solves in one application (docs/performance.md, session 8)
+        # fresh factor solves in one application
         try:
             lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
                            options={"SymmetricMode": True})

@@ -13,8 +13,7 @@ Public API::
 
 ``front``
     x of the fluid particle farthest from the back wall (the left wall, x = 0):
-    max x over the fluid particles (Martin & Moyce's surge front; METHOD.md
-    section 8).  NaN if there is no fluid particle.
+    max x over the fluid particles (Martin & Moyce's surge front).  NaN if there is no fluid particle.
 ``height``
     Water-surface height at ``probe.x``: the top of the highest fluid particle's
     cell in the band |x_i - x| <= dx/2 (ends included, to within
@@ -41,7 +40,7 @@ Public API::
     lattice symmetry.  NaN if no particle lies within h.
 ``divergence``
     Mean |div u| over the interior fluid particles (fluid, not free surface,
-    divergence finite; METHOD.md section 10).  NaN if ``state.divergence`` is
+    divergence finite).  NaN if ``state.divergence`` is
     None or no particle qualifies.
 
 All probes are O(N) numpy masks (the height probe adds a local neighbour count

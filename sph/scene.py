@@ -34,112 +34,88 @@ Scene file layout and defaults (``required`` keys have no default)::
     x = <required>                      # x0 < x1, inside the tank, >= 4 dx wide
     y = <required>                      # y0 < y1, inside the tank, >= 4 dx tall
     [numerics]
-    dx = <required>                     # > 0
-    end_time = <required>               # > 0
-    h_over_dx = 2.5                     # [1.2, 5.0]
-    scheme = "implicit"                 # "implicit" | "explicit"
-    operators = "consistent"            # "consistent" | "standard"
-    weight = "paper"                    # "paper" | "fm11"
-    kernel = "quadratic"                # "quadratic" | "wendland"
-    courant = 0.12 implicit / 0.05 explicit   # (0, 2.0]; default depends on scheme
-    tolerance = 1.0e-3                  # > 0
-    max_iterations = 50                 # integer >= 1
-    relaxation = { pressure = 0.3, velocity = 0.4, position = 0.4 }  # each in (0, 1]
+    dx = <required>                     # > 0: particle spacing (m)
+    end_time = <required>               # > 0 (s)
+    h_over_dx = 2.5                     # [1.2, 5.0]: kernel support radius h / dx
+    scheme = "implicit"                 # "implicit" (divergence-free at the new positions) |
+                                        # "explicit" (one projection a step)
+    operators = "consistent"            # "consistent" | "standard" (classical SPH, for comparison)
+    weight = "paper"                    # pair weight: "paper" (W/r) | "fm11" (dW/dr)
+    kernel = "quadratic"                # "quadratic" (the paper's) | "wendland"
+    courant = 0.12 implicit / 0.05 explicit   # (0, 2.0]: C of dt = C dx / U
+    tolerance = 1.0e-3                  # > 0: the implicit loop stops when p changes by less
+                                        # than this x rho g H between passes
+    max_iterations = 50                 # integer >= 1: passes of the implicit loop
     acceleration = "anderson"           # implicit loop: "anderson" (Anderson mixing of r and u,
-                                        # depth 3, damping relaxation.position: converges to the
-                                        # step's fixed point in about 4 passes) | "none" (the
-                                        # paper's constant under-relaxation: stopped by the
-                                        # pressure test before r and u converge, it lags the
-                                        # flow, a dam-break front by 4% of the run-out at T = 1)
-    startup_length = <absent>           # > 0; absent: Scene.water_height
-    startup_time = <absent>             # > 0: the start-up speed sqrt(2 g L) bounds dt until this
-                                        # time only, then dt = C dx / U_max (the paper's eqs.
-                                        # 40-41: while the flow is at rest; fluid at rest is then
-                                        # bounded by max_dt and the output times alone); absent:
-                                        # at every step (5 of 6 Zhou runs diverged with 0.35 s:
-                                        # docs/performance.md, session 7)
+                                        # depth 3, damped by relaxation.position; about 4 passes)
+                                        # | "none" (the paper's constant under-relaxation)
+    relaxation = { pressure = 0.3, velocity = 0.4, position = 0.4 }  # each in (0, 1]
+    startup_length = <absent>           # > 0: L of the start-up speed sqrt(2 g L) that bounds
+                                        # dt while the flow is slower; absent: the water height
+    startup_time = <absent>             # > 0: the start-up speed bounds dt only until then
     max_dt = <absent>                   # > 0; absent: no cap
-    min_dt = 1.0e-8                     # > 0, <= max_dt
-    threads = 0                         # integer >= 0; 0 = numba default
-    neighbour_skin = <by scheme>        # [0, 5], in dx: neighbour lists with this skin serve every
-                                        # search until a particle has moved skin/2 (0: search
-                                        # every time; the same lists either way). Absent: 0.5
-                                        # implicit (its passes share a search), 1.0 explicit
-                                        # (at C = 0.3 a 0.5 skin searched again in most steps:
-                                        # 3-6% slower)
+    min_dt = 1.0e-8                     # > 0, <= max_dt: a run whose dt falls below stops
+    threads = 0                         # integer >= 0: numba threads; 0: one thread below
+                                        # 20,000 particles, every core above
+    neighbour_skin = <by scheme>        # [0, 5] dx: Verlet-list skin (the same lists at any
+                                        # value); absent: 0.5 implicit, 1.0 explicit
     solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
-                                        # (Krylov); 1e-6 is 9-32% faster per step, but the
-                                        # Zhou wall pressure after the impact was noisier
-    correct_changed_rows = true         # a kept factor corrected, solve by solve, on the rows
-                                        # that changed most since its build (sph.pressure.corrected;
-                                        # results within the solver tolerance): explicit Zhou
-                                        # runs 16-22% faster, Anderson's the same; false: the
-                                        # kept factor alone (docs/performance.md, session 9)
-    shift_geometry = "new"              # the geometry the particle shift uses: "new" (at the
-                                        # step's new positions: one more geometry per step) |
-                                        # "pass" (the step's first pass's, one step old: the
-                                        # geometry at the shifted positions then serves the next
-                                        # step; docs/performance.md)
+    correct_changed_rows = true         # the kept factor corrected on the rows that changed
+                                        # most since its build (results within the tolerance)
+    shift_geometry = "new"              # the particle shift's geometry: "new" (at the step's new
+                                        # positions) | "pass" (the step's first pass's: one
+                                        # geometry a step fewer)
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
-                                        # for quadratics: second-order Neumann rows, 2x more accurate
-                                        # first solve, but the Zhou impact diverges with it)
-    preconditioner = "lu"               # "lu" (the complete factor, kept over passes and steps
-                                        # and rebuilt as it ages) | "ilu" (incomplete: half the
-                                        # memory at 10^5+ particles in a square domain, slower) |
-                                        # "amg" | "jacobi" | "direct"
+                                        # for quadratics: a more accurate first solve, less
+                                        # robust at impacts)
+    preconditioner = "lu"               # "lu" (complete factor, kept over passes and steps) |
+                                        # "ilu" | "amg" | "jacobi" | "direct"
     wall_condition = "momentum"         # wall rows n.G(p) = rho n.(g + viscous terms) | "gravity":
                                         # rho g.n (the paper's; needed at a moving lid's corners)
     disorder = 0.0                      # [0, 0.45]: initial fluid lattice moved by up to this
-                                        # fraction of dx in x and y (uniform, seeded; stress tests)
+                                        # fraction of dx in x and y (uniform, seeded)
     seed = 0                            # integer >= 0: the disorder's random seed
-    projections = 1                     # integer >= 1: projections per pass; each one after the
-                                        # first solves L(phi) = (rho/dt) D(u) for the corrected u
-                                        # and subtracts (dt/rho) G(phi) (same matrix): the explicit
-                                        # projection leaves D(u) = (dt/rho)(L - D G)(p), large where
-                                        # p is singular (a lid's corners; docs/cavity.md)
-    viscous_step = "explicit"           # the viscous term of the predictor: "explicit" (at u^k;
-                                        # dt <= dx^2 / (8 nu_eff)) | "implicit" (backward Euler,
-                                        # u* - dt nu_eff L(u*) = u^n + dt (g + ...), walls Dirichlet:
-                                        # no viscous time-step limit) | "implicit-pressure" (the same
-                                        # for w = u* - (dt/rho) G(p^k), the velocity after the last
-                                        # pressure force: a steady state independent of dt). SPS
-                                        # stays explicit (docs/cavity.md)
+    projections = 1                     # integer >= 1: projections a pass; each one after the
+                                        # first projects the corrected velocity again
+    viscous_step = "explicit"           # the viscous term: "explicit" (at u^k; dt <= dx^2 /
+                                        # (8 nu_eff)) | "implicit" (backward Euler at u*: no
+                                        # viscous time-step limit) | "implicit-pressure" (the
+                                        # same for the velocity after the last pressure force:
+                                        # a steady state independent of dt). SPS stays explicit
     [physics]
-    artificial_viscosity = 0.2          # c_a >= 0
+    artificial_viscosity = 0.2          # c_a >= 0: nu_a = c_a dx |u| between fluid particles
+    walls = <by scene>                  # "free-slip" | "no-slip": whether the viscous terms see
+                                        # the walls' velocity. Absent: "free-slip" in a free-
+                                        # surface scene (frictionless bed and walls), "no-slip"
+                                        # in a closed tank or under a moving lid
     turbulence = "none"                 # "none" | "sps"
-    shifting = 0.08 implicit / 0.10 explicit  # beta in [0, 0.5]; default depends on scheme
-    smagorinsky = 0.10                  # C_s >= 0
-    blending = 0.08                     # C_v > 0
-    shifting_surface = "tangential"     # "tangential" | "full" | "off"
-    wall_guard = true
-    walls = <by surface>                # "free-slip" | "no-slip": whether the viscous terms see the
-                                        # walls' velocity. Absent: "free-slip" in a free-surface scene
-                                        # (frictionless bed and walls), "no-slip" in a closed tank
-                                        # or under a moving lid
-    compression_shift = 0.0             # [0, 1]: S of the compression shift (sph.shifting): fluid
-                                        # more than 5% denser than the still lattice is shifted
-                                        # apart, dr -= S dx h G(excess); 0.1 lets explicit Zhou run
-                                        # at C = 0.3 (docs/stability.md); not in the paper
-    [surface]                           # METHOD.md section 5 (a)-(d), all > 0
-    kernel_sum = 0.80
-    lopsided = 0.25
-    b2_norm = 14.0
-    b1_det = 1.0e-6
-    condition = "extrapolated"          # "extrapolated": p_i + delta n.G(p) = 0, p = 0 at
-                                        # distance delta outside the particle | "dirichlet": p_i = 0
+    smagorinsky = 0.10                  # C_s >= 0 (SPS)
+    blending = 0.08                     # C_v > 0 (SPS)
+    shifting = 0.08 implicit / 0.10 explicit  # beta in [0, 0.5] of the particle shift
+    shifting_surface = "tangential"     # the shift at free-surface particles: "tangential" |
+                                        # "full" | "off"
+    wall_guard = true                   # no fluid particle comes closer than dx/2 to a wall
+    compression_shift = 0.0             # [0, 1]: S of the compression shift: fluid more than 5%
+                                        # denser than the still lattice is shifted apart,
+                                        # dr -= S dx h G(excess)
+    [surface]                           # free-surface detection (criteria a-d), all > 0
+    kernel_sum = 0.80                   # (a) kernel sum below this
+    lopsided = 0.25                     # (b) |sum_j V_j W_ij e_ij| / max(kernel sum, 1) above this
+    b2_norm = 14.0                      # (c) |B2_xx| + |B2_yy| + |B2_xy| above this
+    b1_det = 1.0e-6                     # (d) walls: dry below this det(B1^-1) (scaled)
+    condition = "extrapolated"          # "extrapolated": p = 0 at distance delta outside the
+                                        # surface particle | "dirichlet": p = 0 at the particle
     distance = 0.5                      # delta / dx, in (0, 2]
     contact_fraction = 0.5              # [0, 1]: wet walls with fewer fluid neighbours than this
-                                        # fraction of a submerged bed particle's are contact-line
-                                        # walls (p = 0); 0 = none (still water: see docs/solver.md)
+                                        # fraction of their count under still water are
+                                        # contact-line walls (hydrostatic rows); 0 = none
     free_surface = true                 # false: a closed tank full of fluid (needs tank.lid = true
-                                        # and water covering the tank): no particle is ever a free-
-                                        # surface or contact-line particle, no wall is dry (particles
-                                        # packed into a corner were flagged and their p = 0 drained
-                                        # the flow; docs/cavity.md)
+                                        # and water covering the tank): no particle is ever a
+                                        # free-surface, contact-line or dry particle
     [output]
-    interval = end_time / 100           # > 0
-    checkpoint_steps = 500              # integer >= 0, 0 = off
-    checkpoint_seconds = 600.0          # >= 0, 0 = off
+    interval = end_time / 100           # > 0: a frame (and a checkpoint) every interval
+    checkpoint_steps = 500              # integer >= 0: also a checkpoint every N steps; 0 = off
+    checkpoint_seconds = 600.0          # >= 0: also one every N seconds of wall-clock; 0 = off
     frames = []                         # extra frame times >= 0 (stored sorted, unique)
     [[probes]]                          # optional, any number
     type = "front" | "height" | "pressure" | "wall_pressure" | "divergence"
@@ -244,13 +220,13 @@ SHIFT_GEOMETRIES = ("new", "pass")
 PROBE_TYPES = ("front", "height", "pressure", "wall_pressure", "divergence")
 WALLS = ("left", "right", "bottom")
 
-#: Paper's Courant numbers (METHOD.md section 6) and shifting factors (section 7).
+#: Paper's Courant numbers (docs/method.md section 6) and shifting factors (section 7).
 DEFAULT_COURANT = {"implicit": 0.12, "explicit": 0.05}
 DEFAULT_SHIFTING = {"implicit": 0.08, "explicit": 0.10}
 #: Verlet skins [dx]: the implicit passes of a step share one search (0.5 fastest for
 #: Anderson); an explicit step at C = 0.3 moves particles past a 0.5 skin's dx/4 in
 #: most steps (1.0: 3-6% faster per step at C = 0.2-0.3, 2% slower at C = 0.05, where
-#: skin 0 is 11% slower; docs/performance.md, session 10)
+#: skin 0 is 11% slower)
 NEIGHBOUR_SKIN = {"implicit": 0.5, "explicit": 1.0}
 #: Default output interval as a fraction of numerics.end_time.
 DEFAULT_OUTPUTS_PER_RUN = 100

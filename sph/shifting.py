@@ -1,4 +1,4 @@
-"""Particle shifting with Taylor corrections (METHOD.md section 7, paper eqs. 28-32).
+"""Particle shifting with Taylor corrections (docs/method.md section 7, paper eqs. 28-32).
 
     rbar_i = (1/N_i) sum_j r_ij,   R_i = sum_j (rbar_i / r_ij)^3 e_ij
     dr_i   = beta dt |u_i| R_i
@@ -116,7 +116,7 @@ def compression_shift(geom, fluid, fluid_volumes, k0, coefficient, dx, kernel):
     the still lattice (:func:`lattice_kernel_sum`). The explicit projection makes u
     divergence-free at r^n only, so the volume error of each move is never corrected:
     after a wall impact particles pile into clumps (125 neighbours where a lattice has
-    20) and are thrown out (docs/stability.md). The shift moves them down the excess
+    20) and are thrown out. The shift moves them down the excess
     density. Wall particles take the mean excess of their fluid neighbours (excess 0
     there would push a compressed particle into the wall); free-surface particles and
     walls do not move."""

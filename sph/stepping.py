@@ -1,4 +1,4 @@
-"""Time stepping (METHOD.md section 6): one predictor, one pressure solve, one
+"""Time stepping (docs/method.md section 6): one predictor, one pressure solve, one
 corrector, used by both schemes.
 
 The explicit projection is the implicit iteration with one pass and no
@@ -91,7 +91,7 @@ class _Classification:
 
 # particles; below it one thread: two threads gained 1-16% for a run alone (the quick start,
 # an explicit Zhou run), but two runs at once with two threads each on two cores ran 10x
-# slower (docs/performance.md, session 10)
+# slower
 AUTO_SERIAL_BELOW = 20_000
 
 
@@ -116,8 +116,7 @@ def threads_per_run(requested, runs_at_once, cores=None):
     --workers): ``requested``, or 1 where it is 0 (the solver's choice, which gives a
     large run every core). ValueError when the requested threads of the runs at once
     exceed the cores: numba's threads wait for each other at every parallel loop, and
-    two Zhou runs with two threads each on two cores took 10x as long
-    (docs/performance.md, session 10)."""
+    two Zhou runs with two threads each on two cores took 10x as long."""
     if runs_at_once <= 1:
         return requested
     cores = (os.cpu_count() or 1) if cores is None else cores
@@ -326,7 +325,7 @@ class Stepper:
         return int(candidates[0]) if candidates.size else -1
 
     def _guard(self, r_n, u_n, u, dt):
-        """Kinematic wall guard (METHOD.md section 10, failure 4): no fluid particle
+        """Kinematic wall guard (docs/method.md section 8): no fluid particle
         comes closer to a wall than dx/2 (or than it already is) in this step. A held
         particle is put on that line. Its velocity component becomes the one that
         lands it there where that has the sign of u_n (a particle that was moving into

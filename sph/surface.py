@@ -1,4 +1,4 @@
-"""Free-surface and dry-wall detection (METHOD.md section 5, paper eq. 35).
+"""Free-surface and dry-wall detection (docs/method.md section 5, paper eq. 35).
 
 Fluid particles are free-surface particles if any of
   (a) kernel sum  sum_j V_j W_ij (self included) < kernel_sum,
@@ -10,17 +10,14 @@ Fluid particles are free-surface particles if any of
 or their operators are undefined (an isolated particle or a splash).
 Wall particles only by (d): the relative determinant of sum_j V_j W_ij e_ij e_ij
 below b1_det (neighbours on a line: the wall above the water, the dry bed), or no
-fluid particle in their support. (Counting only fluid over the wall, within 60
-degrees of its normal, was tried for the bed ahead of a surge tip and made the
-square dam break less stable; measured in docs/solver.md.) Dry wall particles are outside the fluid: p = 0,
+fluid particle in their support. Dry wall particles are outside the fluid: p = 0,
 and out of every neighbour sum.
 Wet wall particles with fewer fluid neighbours than ``contact_fraction`` of a bed
 particle's under still water sit at a contact line (the bed under the tip of a
 surge, the wall at the water line): their Neumann row, on one or two fluid
-neighbours, is ill-conditioned and made the implicit loop diverge. They get p = 0
-(the pressure at a contact line) and stay in the neighbour sums, where they keep
-the no-slip condition and the support of the fluid particles' operators. Dry wall particles are outside the
-fluid: p = 0, and out of every neighbour sum (see dry_walls).
+neighbours, is ill-conditioned. They take the hydrostatic extrapolation of their
+fluid neighbours' pressure instead (sph.pressure) and stay in the neighbour sums,
+where they keep the support of the fluid particles' operators.
 """
 from dataclasses import dataclass
 

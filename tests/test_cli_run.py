@@ -70,7 +70,7 @@ def test_bad_scene_exits_2_naming_the_key(tmp_path, capsys, override, key):
 
 def test_a_blow_up_stops_with_a_message_and_keeps_its_outputs(tmp_path, capsys, monkeypatch):
     # a particle thrown out at step 5 (a physical recipe such as explicit C = 2 without
-    # artificial viscosity blows up by chance, not always: docs/stability.md)
+    # artificial viscosity blows up by chance, not always)
     import sph.stepping as stepping
 
     original = stepping.Stepper.step
@@ -244,7 +244,7 @@ def test_a_resume_with_other_settings_warns_and_names_them(tmp_path, capsys):
     checkpoint cadence do not; another particle set (dx) or frames written off this
     scene's output times (an end time off the grid, another interval) are refused
     (status 2) with the files left as they were; a checkpoint without the record
-    (written before session 9) warns that the settings cannot be checked."""
+    (as older versions wrote them) warns that the settings cannot be checked."""
     from sph.output import load_checkpoint, save_checkpoint
 
     out = tmp_path / "run"

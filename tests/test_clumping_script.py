@@ -1,5 +1,5 @@
 """docs/scripts/clumping.py: the clumping statistics and the compression-source
-experiment of docs/performance.md (session 5)."""
+experiment."""
 import importlib.util
 from pathlib import Path
 

@@ -85,7 +85,7 @@ def test_a_compressed_patch_is_shifted_apart():
 def test_a_compressed_layer_at_the_bed_stays_off_the_bed():
     """Fluid squeezed towards the bed. Its fluid kernel sum is truncated next to the bed,
     so the excess peaks inside the layer and the first rows are shifted towards the
-    bed (a known limit of the option, docs/stability.md); the wall margin of the
+    bed (a known limit of the option); the wall margin of the
     shift (dx/2) stops them: no fluid particle ends closer to the bed than dx/2 or
     than it was."""
     from sph.stepping import State

@@ -1,5 +1,4 @@
-"""The three guards found at the surge impact of the coarse Zhou run at c_a = 0.05
-(docs/validation_notes.md): the bounded Taylor correction after shifting, the
+"""The three guards of a surge impact: the bounded Taylor correction after shifting, the
 free-surface lopsidedness relative to a full support, and a wall guard that does
 not reflect a held particle."""
 from pathlib import Path

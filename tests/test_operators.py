@@ -1,4 +1,4 @@
-"""The operators of METHOD.md section 3 on particle blocks (edges and corners included)."""
+"""The operators of docs/method.md section 3 on particle blocks (edges and corners included)."""
 import numpy as np
 import pytest
 
@@ -86,7 +86,7 @@ def test_a_pair_at_zero_distance_adds_nothing(weight):
 
 
 def consistent_twin(pos, V, h, f, weight):
-    """Plain numpy transcription of METHOD.md section 3 (Delta form, dense solves)."""
+    """Plain numpy transcription of docs/method.md section 3 (Delta form, dense solves)."""
     nb = find_neighbours(pos, h)
     _, _, phi = pair_weights(nb, weight=weight)
     out = np.empty(len(pos))
@@ -124,7 +124,7 @@ def test_psi_rows_sum_to_the_laplacian_and_b2_is_isotropic_inside():
     x, y = pos.T
     inner = (np.abs(x - 0.5) < 0.3) & (np.abs(y - 0.5) < 0.3)
     B2 = ops.B2[inner]
-    # METHOD.md: about 2.6 I inside the fluid for the paper's weight at h = 2.5 dx
+    # about 2.6 I inside the fluid for the paper's weight at h = 2.5 dx
     assert abs(np.mean(B2[:, 0, 1])) < 0.05 * np.mean(B2[:, 0, 0])  # isotropic on average
     np.testing.assert_allclose(np.median(B2[:, 0, 0]), np.median(B2[:, 1, 1]), rtol=0.05)
     assert 1.5 < np.median(B2[:, 0, 0]) < 4.0

@@ -199,7 +199,8 @@ def test_matrix_rows_are_the_operators():
     contact = np.nonzero((unknown >= 0) & geom.contact)[0]
     assert contact.size
     w = geom.w * (ps.kind[geom.nb.indices] == FLUID)
-    mean = np.bincount(pair_rows, w * p[geom.nb.indices], ps.n) / np.bincount(pair_rows, w, ps.n)
+    with np.errstate(invalid="ignore", divide="ignore"):  # rows without fluid neighbours
+        mean = np.bincount(pair_rows, w * p[geom.nb.indices], ps.n) / np.bincount(pair_rows, w, ps.n)
     np.testing.assert_allclose(residual[unknown[contact]], (p - mean)[contact], rtol=1e-9, atol=1e-12)
     ng = np.einsum("ij,ij->i", ps.normals[pair_rows], geom.boundary_g)
     diag = -np.bincount(pair_rows, ng, ps.n)
@@ -337,7 +338,7 @@ def test_a_restored_preconditioner_is_the_kept_one(kind, correct):
 def _row_changes_by_scatter(indptr0, indices0, data0, indptr, indices, data):
     """||(A - A0)_i||^2 and ||A_i||^2 row by row through one scatter row, summed in
     the order _row_changes documents (A's entries in its order, then A0's columns
-    not in A): the serial form _row_changes had before session 9, which it must equal
+    not in A): the plain serial form of _row_changes, which it must equal
     bit for bit (numba's x ** 2 is not always Python's, so this is compiled too)."""
     n = indptr.shape[0] - 1
     work, change, size = np.zeros(n), np.zeros(n), np.zeros(n)

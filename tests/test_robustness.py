@@ -135,7 +135,7 @@ def test_kill_and_resume_gives_the_same_frames_and_probes(tmp_path):
 
 def test_ctrl_c_stops_cleanly(tmp_path):
     # a long run that must still be running when the signal comes: c_a = 0.2, at which
-    # the a/10 column does not fail by chance as it can at the case's 0.05 (docs/stability.md)
+    # the a/10 column does not fail by chance as it can at the case's 0.05
     proc = _start(tmp_path, "--set", "numerics.end_time=5.0", "--set", "physics.artificial_viscosity=0.2")
     _wait_for_checkpoint(tmp_path, proc)
     proc.send_signal(signal.SIGINT)

@@ -1,4 +1,4 @@
-"""The solver on cases whose behaviour is known (METHOD.md sections 6 and 10)."""
+"""The solver on cases whose behaviour is known (docs/method.md section 6)."""
 import json
 from pathlib import Path
 
@@ -265,7 +265,7 @@ def test_correct_changed_rows_is_wired_and_stays_within_the_solver_tolerance(set
     """numerics.correct_changed_rows (the default): the kept factor corrected on the
     rows that changed gives another run than the plain one (so the key reaches the
     solve), within the solver tolerance of it over 50 steps of the square dam break:
-    implicit with the ILU (as session 6 measured it), and explicit with the default
+    implicit with the ILU, and explicit with the default
     complete factor."""
     from sph.stepping import State
 

@@ -1,4 +1,4 @@
-"""The extremes of issue 7 (docs/stability.md): each scheme either runs through or
+"""The extremes: each scheme either runs through or
 stops cleanly, naming the cause and the step, with its outputs intact.
 
 Short versions of the sweeps in docs/sweeps/run.sh: the square dam break with 10
@@ -62,7 +62,7 @@ def test_an_extreme_runs_through_or_stops_cleanly(tmp_path, scheme, extreme):
 
 def test_the_implicit_scheme_survives_the_largest_courant_number_at_a_coarse_column(tmp_path):
     """The implicit loop at C = 0.5 on the a/10 column to T = 1.5: the larger step
-    the scheme exists for (docs/stability.md has the full map)."""
+    the scheme exists for."""
     scene = load_scene(SCENE, overrides=[*SHORT, "numerics.scheme=implicit", "numerics.courant=0.5"])
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed", result["message"]

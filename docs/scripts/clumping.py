@@ -1,5 +1,5 @@
-"""Particle clumping in a run's frames, and the compression-source experiment of
-docs/performance.md (session 5).
+"""Particle clumping in a run's frames, and the compression-source experiment (a
+pressure source that pushes compressed fluid apart).
 
     python docs/scripts/clumping.py stats RUN_DIR [RUN_DIR ...] [--dx DX] [--times 1.0 1.5 2.0]
     python docs/scripts/clumping.py run OUT --alpha A [--dead D] [--smooth] [--walls]

@@ -17,6 +17,7 @@ VARIANTS = [
     ("consistent", "paper", "quadratic", None),
     ("consistent", "fm11", "quadratic", None),
     ("consistent", "paper", "linear", None),
+    ("consistent", "paper", "linear", 0.5),  # the solver's defaults
     ("consistent", "paper", "quadratic", 0.5),
     ("consistent", "fm11", "quadratic", 0.5),
     ("standard", "-", "linear", None),
@@ -24,7 +25,7 @@ VARIANTS = [
 
 
 def main():
-    print("| column | operators | weight | wall gradient | surface | h/dx | H/40 L2 | H/80 L2 | H/80 max | GMRES its (H/80) |")
+    print("| column | operators | weight | wall gradient | surface | h/dx | H/40 L2 | H/80 L2 | H/80 max | Krylov its (H/80) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for name, (H, L) in COLUMNS.items():
         ref = dam_break_reference(H, L)

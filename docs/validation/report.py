@@ -1,5 +1,6 @@
 """docs/validation.md and its figures from the runs of docs/validation/run.py."""
 import json
+import shutil
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -185,6 +186,8 @@ def zhou_snapshots(base, figdir):
         plotter.screenshot(str(figdir / name))
         plotter.close()
         names.append(name)
+    if names:  # the README's picture
+        shutil.copyfile(figdir / names[-1], figdir / "zhou_pressure.png")
     return names
 
 

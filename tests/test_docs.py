@@ -1,0 +1,49 @@
+"""The user documentation agrees with the code, and the project stands alone."""
+import subprocess
+import sys
+from pathlib import Path
+
+from sph import scene
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_scene_reference_is_generated_from_the_schema():
+    check = subprocess.run([sys.executable, str(ROOT / "docs" / "scripts" / "scene_reference.py"), "--check"],
+                           capture_output=True, text=True)
+    assert check.returncode == 0, check.stderr
+    page = (ROOT / "docs" / "scenes.md").read_text()
+    for section, keys in scene._KNOWN_KEYS.items():
+        for key in keys:
+            assert f"{key} =" in page or f"[{key}]" in page or f"[[{key}]]" in page, (section, key)
+
+
+def test_no_file_of_the_project_refers_outside_it():
+    tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True).stdout.split()
+    if not tracked:  # not a git checkout: every file below the root
+        tracked = [str(p.relative_to(ROOT)) for p in ROOT.rglob("*") if p.is_file() and ".git" not in p.parts]
+    outside = "../" + "shared"
+    offenders = [name for name in tracked if (ROOT / name).is_file() and name.endswith((".py", ".md", ".toml", ".sh"))
+                 and outside in (ROOT / name).read_text(errors="ignore")]
+    assert not offenders
+
+
+def test_every_data_file_names_its_source():
+    files = sorted((ROOT / "data").rglob("*.csv"))
+    assert len(files) >= 8
+    for path in files:
+        first = path.read_text().splitlines()[0]
+        assert first.startswith("# source:") and "original:" in first, path
+
+
+def test_the_getting_started_scene_runs(tmp_path):
+    from sph.scene import parse_scene
+    from sph.simulation import run
+    import tomllib
+
+    text = (ROOT / "docs" / "getting_started.md").read_text()
+    toml = text.split("```toml\n", 1)[1].split("```", 1)[0]
+    raw = tomllib.loads(toml)
+    raw["numerics"]["end_time"] = 0.01
+    result = run(parse_scene(raw), tmp_path, quiet=True)
+    assert result["status"] == "completed"
