@@ -125,8 +125,14 @@ Scene file layout and defaults (``required`` keys have no default)::
     y = ...                             # "pressure": in the tank
     wall = "left" | "right" | "bottom"  # "wall_pressure"
     range = [a, b]                      # "wall_pressure": 0 <= a < b <= wall length (m)
-    [validation]                        # optional, free-form (strings, numbers, booleans,
-                                        # arrays, tables); kept as a plain dict
+    [validation]                        # optional: the experiment the probes are compared with
+    front = "martin_moyce_1952/front_square_column.csv"   # Martin & Moyce: probe name = data
+    residual_height = "..."             # file (.csv, relative to data/), both probes required
+    a = 0.057                           # column width (m), > 0
+    n2 = 1.0                            # height / width, > 0
+    H1 = "zhou_1999/depth_H1_x2.725m.csv"   # Zhou: H1, H2 and P, each the data file of
+                                        # that probe (all three required)
+    clock_offset_s = 3.42               # >= 0: the gate's opening on the record's clock
 
 Numbers: an integer is accepted where a float is expected; booleans and strings
 never are; NaN and infinities are rejected.  Integers must be integers.  A key whose
@@ -696,7 +702,7 @@ def _parse(raw: Any) -> Scene:
         _check_closed_full(tank, water)
     output = _parse_output(top.table("output", "output"), numerics.end_time)
     probes = _parse_probes(top.raw("probes", []), tank)
-    validation = _parse_validation(top.raw("validation", None, nullable=True))
+    validation = _parse_validation(top.raw("validation", None, nullable=True), probes)
 
     return Scene(name=name, description=description, fluid=fluid, tank=tank,
                  water=water, numerics=numerics, physics=physics, surface=surface,
@@ -938,28 +944,57 @@ def _parse_probes(value: Any, tank: Tank) -> tuple[Probe, ...]:
     return tuple(probes)
 
 
-def _parse_validation(value: Any) -> dict | None:
+# [validation]: the experiment a scene's probes are compared with (sph.validation):
+# probe names mapped to data files (relative to the repository's data/ folder, or
+# $SPH_DATA) and the experiment's scales
+VALIDATION_KINDS = {
+    "Martin & Moyce": {"front": "file", "residual_height": "file", "a": "length", "n2": "ratio"},
+    "Zhou": {"H1": "file", "H2": "file", "P": "file", "clock_offset_s": "time"},
+}
+
+
+def data_folder() -> Path:
+    """Where [validation] data files are found: ``$SPH_DATA`` or the repository's data/."""
+    env = os.environ.get("SPH_DATA")
+    return Path(env) if env else Path(__file__).resolve().parents[1] / "data"
+
+
+def _parse_validation(value: Any, probes: tuple[Probe, ...]) -> dict | None:
     if value is None:
         return None
     if not isinstance(value, dict):
         raise SceneError("validation", f"expected a table, got {_describe(value)}")
-    return _free_form("validation", value)
-
-
-def _free_form(key: str, value: Any) -> Any:
-    if isinstance(value, (str, bool, int, float)):
-        return value
-    if isinstance(value, (list, tuple)):
-        return [_free_form(f"{key}[{i}]", v) for i, v in enumerate(value)]
-    if isinstance(value, dict):
-        out = {}
-        for k, v in value.items():
-            if not isinstance(k, str):
-                raise SceneError(f"{key}.{k}", "keys must be strings")
-            out[k] = _free_form(f"{key}.{k}", v)
-        return out
-    raise SceneError(key, f"expected a string, number, boolean, array or table, got "
-                          f"{_describe(value)}")
+    if not value:
+        return None
+    # the experiment most of the keys belong to
+    kinds = sorted(VALIDATION_KINDS, key=lambda name: -len(set(value) & set(VALIDATION_KINDS[name])))
+    if not set(value) & set(VALIDATION_KINDS[kinds[0]]):
+        allowed = "; ".join(f"{name}: {', '.join(keys)}" for name, keys in VALIDATION_KINDS.items())
+        raise SceneError(f"validation.{next(iter(value))}", f"the keys of one experiment are expected ({allowed})")
+    keys = VALIDATION_KINDS[kinds[0]]
+    out = {}
+    for key in value:
+        if key not in keys:
+            raise SceneError(f"validation.{key}", f"unknown key for a {kinds[0]} comparison; allowed: "
+                                                  f"{', '.join(keys)}")
+    names = {p.name for p in probes}
+    for key, kind in sorted(keys.items(), key=lambda kv: kv[0] not in value):  # given keys first
+        full = f"validation.{key}"
+        if key not in value:
+            raise SceneError(full, f"required for a {kinds[0]} comparison (its keys: {', '.join(keys)})")
+        if kind == "file":
+            path = _string(full, value[key])
+            if os.path.isabs(path) or ".." in Path(path).parts or not path.endswith(".csv"):
+                raise SceneError(full, f"must be a .csv file relative to the data folder, got {path!r}")
+            if not (data_folder() / path).is_file():
+                raise SceneError(full, f"no data file {path!r} in {data_folder()}")
+            if key not in names:
+                raise SceneError(full, f"compares the probe {key!r}, which the scene does not have")
+            out[key] = path
+        else:
+            x = _number(full, value[key])
+            out[key] = _check_range(full, x, 0.0, None, kind != "time", False)
+    return out
 
 
 # --------------------------------------------------------------------------- #

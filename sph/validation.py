@@ -9,10 +9,10 @@ Scalings (data/README.md):
   for all three files (data/README.md gives the reason); T = t sqrt(g/H), h/H,
   p/(rho g H).
 """
-import os
-from pathlib import Path
 
 import numpy as np
+
+from .scene import data_folder
 
 ZHOU_T0 = 3.42  # s, opening of the gate on the experiment's clock
 ZHOU_H = 0.6  # m
@@ -29,9 +29,8 @@ ZHOU_SENSOR_WINDOW = 0.1
 
 
 def data_dir():
-    """``$SPH_DATA`` or the repository's ``data/`` folder."""
-    env = os.environ.get("SPH_DATA")
-    path = Path(env) if env else Path(__file__).resolve().parents[1] / "data"
+    """``$SPH_DATA`` or the repository's ``data/`` folder (sph.scene.data_folder)."""
+    path = data_folder()
     if not path.is_dir():
         raise FileNotFoundError(f"experimental data not found at {path} (set SPH_DATA)")
     return path

@@ -146,9 +146,15 @@ range = [0.0, 0.5]
 [[probes]]
 type = "divergence"
 name = "div"
+[[probes]]
+type = "height"
+name = "H2"
+x = 1.0
 [validation]
-note = "data to be specified later"
-data = [{ probe = "front", file = "data/front.csv", time_scale = "sqrt(g/a)", scale = 2 }]
+H1 = "zhou_1999/depth_H1_x2.725m.csv"
+H2 = "zhou_1999/depth_H2_x2.228m.csv"
+P = "zhou_1999/wall_pressure_z0.16m.csv"
+clock_offset_s = 3.42
 """
 
 MINIMAL = {
@@ -228,9 +234,10 @@ def test_full_scene_every_field():
         Probe("pressure", "p0", x=0.25, y=0.05),
         Probe("wall_pressure", "P", wall="bottom", range=(0.0, 0.5)),
         Probe("divergence", "div"),
+        Probe("height", "H2", x=1.0),
     )
-    assert s.validation["note"] == "data to be specified later"
-    assert s.validation["data"][0]["time_scale"] == "sqrt(g/a)"
+    assert s.validation == {"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
+                            "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": 3.42}
     assert s.water_height == 0.4
     assert s.startup_length == 0.3
     assert s.pressure_scale == pytest.approx(998.0 * math.hypot(0.5, -9.0) * 0.4)
@@ -402,7 +409,7 @@ REJECTED = [
     ("type-frames", ["output.frames=0.3"], "output.frames", "array"),
     ("type-frame-item", ['output.frames=[0.1, "a"]'], "output.frames[1]", "number"),
     ("type-validation", ["validation=3"], "validation", "table"),
-    ("type-validation-date", ["validation.when=1979-05-27"], "validation.when", "date"),
+    ("type-validation-date", ["validation.clock_offset_s=1979-05-27"], "validation.clock_offset_s", "date"),
     ("type-probe-x", ['probes[1].x="2.7"'], "probes[1].x", "number"),
     ("type-startup", ["numerics.startup_length=false"], "numerics.startup_length", "number"),
     # sizes and ranges
@@ -754,8 +761,8 @@ def test_to_dict_round_trip(raw):
 def test_to_dict_is_a_copy():
     s = parse_scene(full_raw())
     d = s.to_dict()
-    d["validation"]["data"][0]["probe"] = "changed"
-    assert s.validation["data"][0]["probe"] == "front"
+    d["validation"]["H1"] = "changed"
+    assert s.validation["H1"] == "zhou_1999/depth_H1_x2.725m.csv"
 
 
 def test_to_dict_fills_defaults():
@@ -944,11 +951,32 @@ def test_override_that_is_not_a_single_toml_value_is_a_string():
     assert raw["description"] == "1\nw = 2"
 
 
-def test_validation_keys_must_be_strings():
-    raw = contract_raw()
-    raw["validation"] = {"data": [{1: "x"}]}
-    with pytest.raises(SceneError, match=r"validation\.data\[0\]"):
+@pytest.mark.parametrize("table, key, words", [
+    ({"note": "later"}, "validation.note", "keys of one experiment"),
+    ({"front": "martin_moyce_1952/front_square_column.csv"}, "validation.residual_height", "required"),
+    ({"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
+      "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": -1.0}, "validation.clock_offset_s", ">= 0"),
+    ({"H1": "zhou_1999/missing.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
+      "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": 3.42}, "validation.H1", "no data file"),
+    ({"H1": "../x.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
+      "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": 3.42}, "validation.H1", "relative"),
+    ({"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
+      "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": 3.42, "a": 1.0}, "validation.a", "unknown"),
+])
+def test_the_validation_table_is_checked(table, key, words):
+    raw = full_raw()
+    raw["validation"] = table
+    with pytest.raises(SceneError, match=words) as err:
         parse_scene(raw)
+    assert err.value.key == key
+
+
+def test_validation_compares_probes_the_scene_has():
+    raw = full_raw()
+    raw["probes"] = [p for p in raw["probes"] if p["name"] != "H2"]
+    with pytest.raises(SceneError, match="probe 'H2'") as err:
+        parse_scene(raw)
+    assert err.value.key == "validation.H2"
 
 
 def test_apply_overrides_needs_a_table():

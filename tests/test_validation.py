@@ -55,8 +55,7 @@ def test_square_dam_break_front_leads_martin_and_moyce(tmp_path):
     """The frictionless bed of the paper: the front leads Martin & Moyce's at every
     point (their gate took time to lift), and one start delay of at most 0.35 in T
     brings it within 7% of every point up to T = 3 (a/20; a/30: docs/validation.md)."""
-    a, dx = 0.057, 0.057 / 20
-    scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[f"numerics.dx={dx}"])
+    scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[f"numerics.dx={0.057 / 20}"])
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed"
     e = V.scene_errors(scene, V.read_probes(tmp_path / "probes.csv"))
