@@ -52,7 +52,6 @@ Scene file layout and defaults (``required`` keys have no default)::
     relaxation = { pressure = 0.3, velocity = 0.4, position = 0.4 }  # each in (0, 1]
     startup_length = <absent>           # > 0: L of the start-up speed sqrt(2 g L) that bounds
                                         # dt while the flow is slower; absent: the water height
-    startup_time = <absent>             # > 0: the start-up speed bounds dt only until then
     max_dt = <absent>                   # > 0; absent: no cap
     min_dt = 1.0e-8                     # > 0, <= max_dt: a run whose dt falls below stops
     threads = 0                         # integer >= 0: numba threads; 0: one thread below
@@ -137,7 +136,7 @@ Scene file layout and defaults (``required`` keys have no default)::
 Numbers: an integer is accepted where a float is expected; booleans and strings
 never are; NaN and infinities are rejected.  Integers must be integers.  A key whose
 value is ``None`` (JSON null) counts as absent only for the optional keys without a
-default (``numerics.startup_length``, ``numerics.startup_time``, ``numerics.max_dt``, the probe keys and
+default (``numerics.startup_length``, ``numerics.max_dt``, the probe keys and
 ``validation``).
 """
 
@@ -259,7 +258,7 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
     "water[]": ("x", "y"),
     "numerics": ("dx", "h_over_dx", "scheme", "operators", "weight", "kernel",
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
-                 "startup_length", "startup_time", "max_dt", "min_dt", "threads", "wall_gradient",
+                 "startup_length", "max_dt", "min_dt", "threads", "wall_gradient",
                  "preconditioner", "wall_condition", "disorder", "seed", "acceleration", "projections",
                  "viscous_step", "neighbour_skin", "solver_tolerance", "correct_changed_rows",
                  "shift_geometry"),
@@ -335,7 +334,6 @@ class Numerics:
     max_iterations: int = 50
     relaxation: Relaxation = field(default_factory=Relaxation)
     startup_length: float | None = None
-    startup_time: float | None = None
     max_dt: float | None = None
     min_dt: float = 1.0e-8
     threads: int = 0
@@ -749,7 +747,6 @@ def _parse_numerics(t: _Table) -> Numerics:
     )
 
     startup_length = t.number("startup_length", None, nullable=True, lo=0.0, lo_open=True)
-    startup_time = t.number("startup_time", None, nullable=True, lo=0.0, lo_open=True)
     max_dt = t.number("max_dt", None, nullable=True, lo=0.0, lo_open=True)
     min_dt = t.number("min_dt", 1.0e-8, lo=0.0, lo_open=True)
     if max_dt is not None and min_dt > max_dt:
@@ -771,7 +768,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
-                    relaxation=relaxation, startup_length=startup_length, startup_time=startup_time,
+                    relaxation=relaxation, startup_length=startup_length,
                     max_dt=max_dt, min_dt=min_dt, threads=threads,
                     wall_gradient=wall_gradient, preconditioner=preconditioner,
                     wall_condition=wall_condition, disorder=disorder, seed=seed,

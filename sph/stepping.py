@@ -197,14 +197,12 @@ class Stepper:
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
         """dt = C dx / max(U_max, sqrt(2 g L)) (eqs. 40-41: the start-up speed while
-        the flow is at rest; with numerics.startup_time only before that time, then
-        C dx / U_max), within the viscous limit dt <= dx^2 / (8 nu_eff) unless
-        numerics.viscous_step = "implicit", and within the scene's bounds."""
+        the flow is slower), within the viscous limit dt <= dx^2 / (8 nu_eff) unless
+        the viscous step is implicit, and within the scene's bounds."""
         n = self.scene.numerics
         u_max = float(np.max(lengths(state.velocity), where=self.fluid, initial=0.0))
         u_lid = abs(self.scene.tank.lid_velocity)
-        startup = self.startup_speed if n.startup_time is None or state.time < n.startup_time else 0.0
-        speed = max(u_max, startup, u_lid)
+        speed = max(u_max, self.startup_speed, u_lid)
         dt = n.courant * self.dx / speed if speed > 0 else np.inf
         if self.viscosity is not None and not self.viscosity.implicit:  # the implicit step has no limit
             nu_max = self.viscosity.largest_nu(np.take(state.velocity, self.fluid_rows, axis=0))

@@ -74,6 +74,5 @@ def test_with_new_the_particles_are_shifted_after_the_step_and_its_geometry_not_
 def test_bad_values_name_the_key_and_what_is_allowed():
     with pytest.raises(SceneError, match=r"numerics\.shift_geometry.*'new'.*'pass'"):
         load_scene(CASES / "martin_moyce_square.toml", overrides=["numerics.shift_geometry=old"])
-    for bad in ("0", "-1.0", "'soon'"):
-        with pytest.raises(SceneError, match=r"numerics\.startup_time"):
-            load_scene(CASES / "martin_moyce_square.toml", overrides=[f"numerics.startup_time={bad}"])
+    with pytest.raises(SceneError, match=r"numerics\.startup_time.*unknown key"):
+        load_scene(CASES / "martin_moyce_square.toml", overrides=["numerics.startup_time=0.5"])

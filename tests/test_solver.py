@@ -286,10 +286,8 @@ def test_correct_changed_rows_is_wired_and_stays_within_the_solver_tolerance(set
     assert 0.0 < dp < 1e-6 and dr < 1e-6, (dp, dr)
 
 
-def test_the_start_up_speed_bounds_the_time_step_until_startup_time_only():
-    """dt = C dx / max(U_max, sqrt(2 g L)) at every step by default; with
-    numerics.startup_time the start-up speed only before that time (the paper's
-    eqs. 40-41), then C dx / U_max."""
+def test_the_start_up_speed_bounds_the_time_step():
+    """dt = C dx / max(U_max, sqrt(2 g L)) at every step (the paper's eqs. 40-41)."""
     from sph.stepping import State
 
     def dt_at(time, extra=()):
@@ -303,5 +301,3 @@ def test_the_start_up_speed_bounds_the_time_step_until_startup_time_only():
     assert startup == pytest.approx(np.sqrt(2 * 9.81 * 0.6))
     for time in (0.0, 5.0):
         assert dt_at(time)[0] == pytest.approx(0.2 * 0.05 / startup)
-    assert dt_at(0.49, ["numerics.startup_time=0.5"])[0] == pytest.approx(0.2 * 0.05 / startup)
-    assert dt_at(0.5, ["numerics.startup_time=0.5"])[0] == pytest.approx(0.2 * 0.05 / 1.0)

@@ -39,6 +39,12 @@ def ensembles(base, case):
     return out
 
 
+def ordered(groups):
+    """(resolution, scheme) groups: the case file's resolution first, implicit first."""
+    rank = {"case": 0, "paper": 1, "implicit": 0, "explicit": 1}
+    return sorted(groups.items(), key=lambda item: (rank[item[0][0]], rank[item[0][1]]))
+
+
 def median_worst(values, worst=max):
     v = [x for x in values if np.isfinite(x)]
     return (float(np.median(v)), float(worst(v))) if v else (float("nan"), float("nan"))
@@ -69,7 +75,7 @@ def martin_moyce_section(base, figdir, case):
     ax[0].plot(*exp["front"], "ko", label="Martin & Moyce 1952")
     ax[1].plot(*exp["height"], "ko", label="Martin & Moyce 1952")
     rows, notes = [], []
-    for (label, scheme), members in sorted(ensembles(base, case).items()):
+    for (label, scheme), members in ordered(ensembles(base, case)):
         errors = []
         for seed, s, p in members:
             if s["status"] != "completed":
@@ -110,7 +116,7 @@ def zhou_section(base, figdir):
     for i, name in enumerate(("H1", "H2", "P")):
         ax[i].plot(*exp[name], "k.", ms=4, label=f"Zhou et al. 1999 (t0 = {V.ZHOU_T0} s)")
     rows, notes = [], []
-    for (label, scheme), members in sorted(ensembles(base, "zhou_1999").items()):
+    for (label, scheme), members in ordered(ensembles(base, "zhou_1999")):
         errors = []
         for seed, s, p in members:
             if s["status"] != "completed":
@@ -196,7 +202,7 @@ def wet_bed(base, figdir):
     times = scene.output.frames
     fig, ax = plt.subplots(len(times), 1, figsize=(10, 2.2 * len(times)), sharex=True)
     rows = []
-    for (label, scheme), members in sorted(ensembles(base, "janosi_wet_bed").items()):
+    for (label, scheme), members in ordered(ensembles(base, "janosi_wet_bed")):
         seed, s, _ = members[0]
         folder = base / folder_name("janosi_wet_bed", label, scheme, seed)
         dx = s["scene"]["numerics"]["dx"]
@@ -241,6 +247,19 @@ def write_report(base, docs):
         "each, two runs at a time on a 2-core machine.", "",
         "Regenerate: `python docs/validation/run.py` (runs in `runs/validation/`, resumable; about",
         "an hour on 2 cores), or `--report-only` to rebuild this page from existing runs.", ""]
+    lines += ["## What the tables show", "",
+              "- **Martin & Moyce.** The fronts lead the measurements at every point, as an instant",
+              "  release on a frictionless bed should: the experiment's gate took time to lift, and",
+              "  its bed had friction. One start delay of about 0.2 in T removes most of the lead;",
+              "  what remains grows with T and with resolution, because the model's front runs",
+              "  faster late in the collapse than the measured one (the friction it leaves out).",
+              "- **Zhou.** The surge tip reaches the wall on time (T = 2.5), but the sensor's pressure",
+              "  rises late: the first water at the wall is a tongue a few particles thick, all of",
+              "  them free-surface particles, so the wall under it carries little pressure until the",
+              "  body of the surge arrives. The gauges' RMS errors come from the same timing (H2 wets",
+              "  about 0.25 late) and from the reflected bore, which reaches H1 earlier than measured.",
+              "- **Completion.** The completed column counts the ensemble members that reached the",
+              "  end time; a member that stopped is listed under its table with its cause.", ""]
     lines += ["## Martin & Moyce 1952: collapse of a column on a dry bed", "",
               "The front over the experimental points up to T = 3: its smallest lead over the",
               "measurements (positive: ahead at every point), the start delay dT in [0, 0.35] that brings",
