@@ -3,16 +3,16 @@ schemes and in ours, same column, particle count and physical time.
 
     pip install pysph        # optional benchmark dependency (not in pyproject); 1.0b2 tested
     python benchmarks/pysph_dambreak.py [--quick] [--per-column N] [--out runs/pysph_dambreak]
-                                        [--pysph sisph,iisph] [--ours implicit,explicit,anderson]
+                                        [--pysph sisph,iisph] [--ours implicit,explicit,relaxation]
                                         [--repeats R] [--fresh-compile]
 
 Geometry (both codes): a square column a = 0.057 m (a x a) at the left wall of a
 tank 0.306 m long (cases/martin_moyce_square.toml), fluid particles at the centres
 of a dx = a/N grid (N = 30, 900 fluid particles; --quick: N = 20, 400), run to
-t = 0.23 s (t sqrt(g/a) = 3.02). Our runs are that scene with overrides (dx,
-scheme, one thread, artificial viscosity c_a = 0.2 as in docs/validation.md; the
-explicit one at Courant 0.05 and shifting 0.10, as benchmarks/solver.py; "anderson"
-the implicit loop with Anderson mixing at Courant 0.2; --set adds overrides).
+t = 0.23 s (t sqrt(g/a) = 3.02). Our runs are that scene at the solver's defaults
+(one thread) but for the scheme: "implicit" (Anderson mixing, C = 0.12), "explicit"
+(C = 0.05) and "relaxation" (the implicit loop with the paper's constant
+relaxation); --set adds overrides.
 PySPH's runs are built here with its API (its dam-break example, dam_break_2d.py,
 is a 1 x 2 column in a 4 x 4 tank and its --dx option leaves the particles' h and m
 at the default dx): four layers of boundary particles on the dx lattice outside the
@@ -82,14 +82,14 @@ VREF = float(np.sqrt(2 * G * A))
 # T = 3 at a/20 and a/30; the case file's c_a = 0.05 (commit a498753) diverged before
 # T = 3 at a/30 when this benchmark was written (implicit at t = 0.208 s, explicit at
 # 0.154 s). --set physics.artificial_viscosity=... overrides it.
-OUR_DEFAULTS = ("physics.artificial_viscosity=0.2",)
-# our schemes (--ours): the paper's implicit loop at the case's settings, the explicit
-# projection at Courant 0.05 and shifting 0.10 (as benchmarks/solver.py), and the
-# implicit loop with Anderson mixing at Courant 0.2 (docs/performance.md)
+OUR_DEFAULTS = ()
+# our schemes (--ours), each at the solver's defaults but for the scheme: the implicit
+# loop (Anderson mixing, C = 0.12), the explicit projection (C = 0.05), and the
+# implicit loop with the paper's constant relaxation
 OUR_SCHEMES = {
     "implicit": ("numerics.scheme=implicit",),
-    "explicit": ("numerics.scheme=explicit", "numerics.courant=0.05", "physics.shifting=0.10"),
-    "anderson": ("numerics.scheme=implicit", 'numerics.acceleration="anderson"', "numerics.courant=0.2"),
+    "explicit": ("numerics.scheme=explicit",),
+    "relaxation": ("numerics.scheme=implicit", 'numerics.acceleration="none"'),
 }
 
 
@@ -289,7 +289,7 @@ def main():
     ap.add_argument("--per-column", type=int, default=None, help="particles per column side (overrides --quick)")
     ap.add_argument("--out", default=str(ROOT / "runs" / "pysph_dambreak"))
     ap.add_argument("--pysph", default="sisph,iisph", help="PySPH schemes, comma-separated ('' for none)")
-    ap.add_argument("--ours", default="implicit,explicit,anderson",
+    ap.add_argument("--ours", default="implicit,explicit,relaxation",
                     help=f"our schemes, comma-separated ('' for none): {', '.join(OUR_SCHEMES)}")
     ap.add_argument("--set", action="append", default=[], help="override of our scenes (section.key=value)")
     ap.add_argument("--repeats", type=int, default=1, help="timed runs per scheme; the fastest is reported")

@@ -170,11 +170,11 @@ def measure(scene, steps, warmup=100):
 
 
 SCHEMES = (  # Table 1's rows: (label, overrides on the scene's own settings)
-    ("implicit", []),
-    ("implicit, Anderson", ["numerics.acceleration=anderson"]),
-    ("implicit, Anderson, C = 0.2", ["numerics.acceleration=anderson", "numerics.courant=0.2"]),
-    ("explicit, C = 0.05", ["numerics.scheme=explicit", "numerics.courant=0.05", "physics.shifting=0.10"]),
-    ("explicit, C = 0.2", ["numerics.scheme=explicit", "numerics.courant=0.2", "physics.shifting=0.10"]),
+    ("implicit (Anderson, C = 0.12)", []),
+    ("implicit, the paper's relaxation", ["numerics.acceleration=none"]),
+    ("implicit, C = 0.2", ["numerics.courant=0.2"]),
+    ("explicit (C = 0.05)", ["numerics.scheme=explicit"]),
+    ("explicit, C = 0.2", ["numerics.scheme=explicit", "numerics.courant=0.2"]),
 )
 
 
