@@ -700,7 +700,7 @@ def _parse(raw: Any) -> Scene:
         _check_closed_full(tank, water)
     output = _parse_output(top.table("output", "output"), numerics.end_time)
     probes = _parse_probes(top.raw("probes", []), tank)
-    validation = _parse_validation(top.raw("validation", None, nullable=True), probes)
+    validation = _parse_validation(top.raw("validation", None, nullable=True))
 
     return Scene(name=name, description=description, fluid=fluid, tank=tank,
                  water=water, numerics=numerics, physics=physics, surface=surface,
@@ -956,7 +956,7 @@ def data_folder() -> Path:
     return Path(env) if env else Path(__file__).resolve().parents[1] / "data"
 
 
-def _parse_validation(value: Any, probes: tuple[Probe, ...]) -> dict | None:
+def _parse_validation(value: Any) -> dict | None:
     if value is None:
         return None
     if not isinstance(value, dict):
@@ -974,7 +974,6 @@ def _parse_validation(value: Any, probes: tuple[Probe, ...]) -> dict | None:
         if key not in keys:
             raise SceneError(f"validation.{key}", f"unknown key for a {kinds[0]} comparison; allowed: "
                                                   f"{', '.join(keys)}")
-    names = {p.name for p in probes}
     for key, kind in sorted(keys.items(), key=lambda kv: kv[0] not in value):  # given keys first
         full = f"validation.{key}"
         if key not in value:
@@ -983,10 +982,6 @@ def _parse_validation(value: Any, probes: tuple[Probe, ...]) -> dict | None:
             path = _string(full, value[key])
             if os.path.isabs(path) or ".." in Path(path).parts or not path.endswith(".csv"):
                 raise SceneError(full, f"must be a .csv file relative to the data folder, got {path!r}")
-            if not (data_folder() / path).is_file():
-                raise SceneError(full, f"no data file {path!r} in {data_folder()}")
-            if key not in names:
-                raise SceneError(full, f"compares the probe {key!r}, which the scene does not have")
             out[key] = path
         else:
             x = _number(full, value[key])

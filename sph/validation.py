@@ -220,10 +220,14 @@ def scene_errors(scene, probes):
     Zhou (the table has clock_offset_s and the data files of H1, H2, P):
     H1_rms, H2_rms, P_rise_error, P_peak_time_error, P_second_peak_time_error (in
     t sqrt(g/H)), P_peak_error, P_plateau_error (relative: |model/exp - 1|), P_noise.
-    Raises FileNotFoundError when the data is missing.
+    {} too when the probes the table names are not in ``probes``. Raises
+    FileNotFoundError when a data file is missing.
     """
     v = scene.validation or {}
     g = scene.gravity_magnitude
+    missing = [k for k in ("front", "residual_height", "H1", "H2", "P") if k in v and k not in probes.dtype.names]
+    if missing:  # a scene whose probes were overridden away: nothing to compare
+        return {}
     if all(k in v for k in ("a", "n2", "front", "residual_height")):
         experiment = {"front": load(v["front"]), "height": load(v["residual_height"])}
         model = martin_moyce_model(probes["time"], probes["front"], probes["residual_height"],

@@ -956,8 +956,6 @@ def test_override_that_is_not_a_single_toml_value_is_a_string():
     ({"front": "martin_moyce_1952/front_square_column.csv"}, "validation.residual_height", "required"),
     ({"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
       "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": -1.0}, "validation.clock_offset_s", ">= 0"),
-    ({"H1": "zhou_1999/missing.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
-      "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": 3.42}, "validation.H1", "no data file"),
     ({"H1": "../x.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
       "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": 3.42}, "validation.H1", "relative"),
     ({"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
@@ -970,13 +968,6 @@ def test_the_validation_table_is_checked(table, key, words):
         parse_scene(raw)
     assert err.value.key == key
 
-
-def test_validation_compares_probes_the_scene_has():
-    raw = full_raw()
-    raw["probes"] = [p for p in raw["probes"] if p["name"] != "H2"]
-    with pytest.raises(SceneError, match="probe 'H2'") as err:
-        parse_scene(raw)
-    assert err.value.key == "validation.H2"
 
 
 def test_apply_overrides_needs_a_table():

@@ -38,6 +38,21 @@ def test_compare_and_peak_measures_on_known_series():
     assert V.high_pass_rms(t, np.sin(t)) < 3e-3 < 0.03 < V.high_pass_rms(t, np.sin(t) + 0.1 * np.sin(200 * t))
 
 
+def test_a_missing_data_file_or_probe_is_reported_or_skipped(tmp_path):
+    from sph.scene import parse_scene
+
+    raw = load_scene(CASES / "zhou_1999.toml").to_dict()
+    raw["validation"]["H1"] = "zhou_1999/missing.csv"
+    scene = parse_scene(raw)
+    names = ["time", "front", "H1", "H2", "P", "divergence"]
+    probes = np.zeros(3, dtype=[(n, float) for n in names])
+    probes["time"] = [0.0, 0.1, 0.2]
+    with pytest.raises(FileNotFoundError):
+        V.scene_errors(scene, probes)
+    without = np.zeros(3, dtype=[(n, float) for n in names if n != "H2"])
+    assert V.scene_errors(scene, without) == {}
+
+
 def test_sensor_reading_and_start_delay_on_known_series():
     t = np.linspace(0, 10, 2001)
     spike = np.where(np.abs(t - 5.0) < 0.004, 50.0, 1.0)  # one sample of 50 on a plateau of 1

@@ -10,9 +10,11 @@ import argparse
 import sys
 from pathlib import Path
 
-from sph import scene
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))  # this checkout's sph, whatever is installed
+from sph import scene  # noqa: E402
 
-PAGE = Path(__file__).resolve().parents[1] / "scenes.md"
+PAGE = ROOT / "docs" / "scenes.md"
 
 
 def layout():
