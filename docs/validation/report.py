@@ -59,6 +59,24 @@ def fmt(pair, digits=2, pct=False):
     return f"{m:.{digits}f} / {w:.{digits}f}"
 
 
+def cells(errors, columns):
+    """Table cells "median / worst" of each column: (measure of one run's errors, the
+    worse of two values, digits, as a percentage)."""
+    return " | ".join(fmt(median_worst([get(e) for e in errors], worst), digits, pct)
+                      for get, worst, digits, pct in columns)
+
+
+MM_COLUMNS = (  # front lead, start delay, error after it, front and height errors
+    (lambda e: e["lead"], min, 2, True), (lambda e: e["delay"][0], max, 2, False),
+    (lambda e: e["delay"][1], max, 2, True), (lambda e: e["front"]["max_relative"], max, 2, True),
+    (lambda e: e["height"]["max_relative"], max, 2, True))
+ZHOU_COLUMNS = (  # rise, first peak, plateau, second-peak time, H1, H2, noise
+    (lambda e: e["rise"][0], max, 2, False), (lambda e: e["peak"][0][1], max, 2, False),
+    (lambda e: e["plateau"][0], min, 2, False), (lambda e: e["second_peak"][0][0], max, 2, False),
+    (lambda e: e["H1"]["rms"], max, 3, False), (lambda e: e["H2"]["rms"], max, 3, False),
+    (lambda e: e["noise"], max, 3, False))
+
+
 def run_facts(members):
     done = [s for _, s, _ in members if s["status"] == "completed"]
     clock = np.median([s["wall_clock_s"] for _, s, _ in members])
@@ -90,11 +108,7 @@ def martin_moyce_section(base, figdir, case):
         done, particles, its, clock, failed = run_facts(members)
         dx = members[0][1]["scene"]["numerics"]["dx"]
         rows.append(f"| a/{a / dx:.0f} | {scheme} | {particles} | {done} | {its:.1f} | {clock:.0f} s | "
-                    f"{fmt(median_worst([e['lead'] for e in errors], min), pct=True)} | "
-                    f"{fmt(median_worst([e['delay'][0] for e in errors]))} | "
-                    f"{fmt(median_worst([e['delay'][1] for e in errors]), pct=True)} | "
-                    f"{fmt(median_worst([e['front']['max_relative'] for e in errors]), pct=True)} | "
-                    f"{fmt(median_worst([e['height']['max_relative'] for e in errors]), pct=True)} |")
+                    f"{cells(errors, MM_COLUMNS)} |")
         notes += [f"- a/{a / dx:.0f}, {scheme}: {f}" for f in failed]
     ax[0].set(xlabel="T = n t sqrt(g/a)", ylabel="Z = x_front / a", xlim=(0, 3.5), title=f"{case}: surge front")
     ax[1].set(xlabel="tau = t sqrt(g/a)", ylabel="h(x=0) / (n^2 a)", xlim=(0, 3.5), title=f"{case}: residual height")
@@ -131,13 +145,7 @@ def zhou_section(base, figdir):
         done, particles, its, clock, failed = run_facts(members)
         dx = members[0][1]["scene"]["numerics"]["dx"]
         rows.append(f"| {dx} | {scheme} | {particles} | {done} | {its:.1f} | {clock:.0f} s | "
-                    f"{fmt(median_worst([e['rise'][0] for e in errors]))} | "
-                    f"{fmt(median_worst([e['peak'][0][1] for e in errors]))} | "
-                    f"{fmt(median_worst([e['plateau'][0] for e in errors], min))} | "
-                    f"{fmt(median_worst([e['second_peak'][0][0] for e in errors]))} | "
-                    f"{fmt(median_worst([e['H1']['rms'] for e in errors]), 3)} | "
-                    f"{fmt(median_worst([e['H2']['rms'] for e in errors]), 3)} | "
-                    f"{fmt(median_worst([e['noise'] for e in errors]), 3)} |")
+                    f"{cells(errors, ZHOU_COLUMNS)} |")
         notes += [f"- dx = {dx}, {scheme}: {f}" for f in failed]
     for i, (name, yl) in enumerate((("H1", "h/H at x = 2.725 m"), ("H2", "h/H at x = 2.228 m"),
                                     ("P", "p/(rho g H), right wall 0.115-0.205 m"))):
