@@ -164,8 +164,6 @@ def describe(scene, terms):
     if ph.shifting > 0:
         units.append(Unit("stabiliser", "particle shifting", "fluid <- fluid, wall",
                           f"beta = {ph.shifting:g}, {ph.shifting_surface} at the surface"))
-    if ph.compression_shift > 0:
-        units.append(Unit("stabiliser", "compression shift", "fluid <- fluid", f"S = {ph.compression_shift:g}"))
     return units
 
 

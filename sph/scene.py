@@ -94,9 +94,6 @@ Scene file layout and defaults (``required`` keys have no default)::
     shifting_surface = "tangential"     # the shift at free-surface particles: "tangential" |
                                         # "full" | "off"
     wall_guard = true                   # no fluid particle comes closer than dx/2 to a wall
-    compression_shift = 0.0             # [0, 1]: S of the compression shift: fluid more than 5%
-                                        # denser than the still lattice is shifted apart,
-                                        # dr -= S dx h G(excess)
     [surface]                           # free-surface detection (criteria a-d), all > 0
     kernel_sum = 0.80                   # (a) kernel sum below this
     lopsided = 0.25                     # (b) |sum_j V_j W_ij e_ij| / max(kernel sum, 1) above this
@@ -264,8 +261,7 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
                  "shift_geometry"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
-                "blending", "shifting_surface", "wall_guard", "walls",
-                "compression_shift"),
+                "blending", "shifting_surface", "wall_guard", "walls"),
     "surface": ("kernel_sum", "lopsided", "b2_norm", "b1_det", "condition", "distance",
                 "contact_fraction", "free_surface"),
     "output": ("interval", "checkpoint_steps", "checkpoint_seconds", "frames"),
@@ -366,7 +362,6 @@ class Physics:
     shifting_surface: str = "tangential"
     wall_guard: bool = True
     walls: str = "free-slip"
-    compression_shift: float = 0.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -830,7 +825,6 @@ def _parse_physics(t: _Table, scheme: str, free_slip: bool) -> Physics:
         shifting_surface=t.choice("shifting_surface", SHIFTING_SURFACE_MODES, "tangential"),
         wall_guard=t.boolean("wall_guard", True),
         walls=t.choice("walls", WALL_MODES, "free-slip" if free_slip else "no-slip"),
-        compression_shift=t.number("compression_shift", 0.0, lo=0.0, hi=1.0),
     )
 
 

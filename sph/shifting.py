@@ -28,7 +28,6 @@ from .surface import kernel_moments, self_weight
 from .vectors import lengths
 
 MAX_SHIFT = 0.2  # |dr_i| at most this fraction of dx
-COMPRESSION_DEAD_ZONE = 0.05  # the compression shift acts on fluid this much denser than the still lattice
 
 
 @njit(cache=True, parallel=True)
@@ -74,59 +73,6 @@ def cap_shift(dr, dx):
     if too_big.any():
         dr = dr.copy()
         dr[too_big] *= (MAX_SHIFT * dx / size[too_big])[:, None]
-    return dr
-
-
-def lattice_kernel_sum(dx, h, kernel, volume):
-    """The fluid kernel sum of a particle inside a still square lattice of spacing dx
-    (every particle of the given volume): the compression shift's reference k0,
-    independent of how much of a coarse tank lies within h of a wall."""
-    m = int(np.ceil(h / dx))
-    i, j = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1))
-    r = dx * np.hypot(i, j).ravel()
-    r = r[r < h]  # the particle itself (r = 0) included
-    return float(volume * sum(kernel_value(x, h, kernel_code(kernel)) for x in r))
-
-
-def fluid_kernel_sum(geom, fluid_volumes, kernel, rows=None):
-    """k_i = V_i W(0) + sum over the fluid neighbours j of V_j W_ij (fluid_volumes: the
-    volumes, 0 at walls), in ``rows`` (default all): the fluid's packing, without the
-    wall particles, which put k 14-20% above the interior value within 2 dx of a wall
-    even in still water."""
-    w0 = self_weight(geom.nb.h, kernel)
-    return kernel_moments(geom.nb.offsets, geom.nb.indices, geom.w, geom.nb.e, fluid_volumes, w0, rows)[0]
-
-
-def _fluid_mean(geom, fluid_volumes, f, rows):
-    """The W-weighted mean of f over the fluid neighbours of each particle in rows
-    (0 elsewhere, and where a row has no fluid neighbour)."""
-    nb = geom.nb
-    weighted = kernel_moments(nb.offsets, nb.indices, geom.w, nb.e, fluid_volumes * f, 0.0, rows)[0]
-    total = kernel_moments(nb.offsets, nb.indices, geom.w, nb.e, fluid_volumes, 0.0, rows)[0]
-    return np.divide(weighted, total, out=np.zeros_like(total), where=total > 0.0)
-
-
-def compression_shift(geom, fluid, fluid_volumes, k0, coefficient, dx, kernel):
-    """The compression shift (not in the paper; physics.compression_shift):
-
-        excess_i = max(k_i / k0 - 1 - COMPRESSION_DEAD_ZONE, 0)   at interior fluid particles
-        dr_i     = -S dx h G_i(excess)
-
-    with k the fluid kernel sum (:func:`fluid_kernel_sum`) and k0 its value inside
-    the still lattice (:func:`lattice_kernel_sum`). The explicit projection makes u
-    divergence-free at r^n only, so the volume error of each move is never corrected:
-    after a wall impact particles pile into clumps (125 neighbours where a lattice has
-    20) and are thrown out. The shift moves them down the excess
-    density. Wall particles take the mean excess of their fluid neighbours (excess 0
-    there would push a compressed particle into the wall); free-surface particles and
-    walls do not move."""
-    interior = fluid & ~geom.free_surface
-    k = fluid_kernel_sum(geom, fluid_volumes, kernel, interior)
-    excess = np.where(interior, np.maximum(k / k0 - 1.0 - COMPRESSION_DEAD_ZONE, 0.0), 0.0)
-    walls = ~fluid & ~geom.dry
-    excess = np.where(walls, _fluid_mean(geom, fluid_volumes, excess, walls), excess)
-    dr = -coefficient * dx * geom.nb.h * geom.ops.gradient(excess)
-    dr[~np.isfinite(dr) | ~interior[:, None]] = 0.0
     return dr
 
 

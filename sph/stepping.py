@@ -36,7 +36,7 @@ from .particles import FLUID, WALL, WALL_IDS
 from .model import Pass, build_model, describe
 from .physics import viscous_acceleration
 from .pressure import pressure_rhs, restore_reuse, reuse_state, solve_pressure
-from .shifting import cap_shift, compression_shift, lattice_kernel_sum, limit_to_walls, shift_vectors, taylor_correct
+from .shifting import limit_to_walls, shift_vectors, taylor_correct
 from .surface import submerged_counts
 from .vectors import lengths
 
@@ -183,16 +183,11 @@ class Stepper:
         self.preconditioner = {}
         # candidate neighbour pairs kept over passes and steps (the same lists as a search)
         self.neighbours = VerletList(n.neighbour_skin * n.dx)
-        # physics.compression_shift: the fluid kernel sum inside the still lattice (its k0)
-        self.fluid_volumes = self.volumes * self.fluid
-        self.still_kernel_sum = None
-        # particles are shifted after a step (the paper's shifting, the compression shift):
+        # particles are shifted after a step (the paper's shifting):
         # with the geometry at the new positions (numerics.shift_geometry = "new", by
         # Stepper.shift) or, inside Stepper.step, with the step's first pass's ("pass")
-        self.shifts = ph.shifting > 0.0 or ph.compression_shift > 0.0
+        self.shifts = ph.shifting > 0.0
         self.shift_in_step = self.shifts and n.shift_geometry == "pass"
-        if ph.compression_shift > 0.0:
-            self.still_kernel_sum = lattice_kernel_sum(n.dx, n.h, n.kernel, float(np.median(self.volumes[self.fluid])))
 
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
@@ -461,12 +456,7 @@ class Stepper:
         step's start ("pass": the directions, the free surface and the gradients one
         step old, the O(dt) lag of an O(dt) correction)."""
         ph = self.scene.physics
-        dr = np.zeros_like(state.positions)
-        if ph.shifting > 0.0:
-            dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx, ph.shifting_surface)
-        if ph.compression_shift > 0.0:
-            dr = cap_shift(dr + compression_shift(geom, self.fluid, self.fluid_volumes, self.still_kernel_sum,
-                                                  ph.compression_shift, self.dx, self.scene.numerics.kernel), self.dx)
+        dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx, ph.shifting_surface)
         r = limit_to_walls(state.positions, state.positions + dr, self.walls, self.margin)
         dr = r - state.positions
         up = taylor_correct(geom, np.column_stack([state.velocity, state.pressure]), dr)  # one sweep

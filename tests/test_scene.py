@@ -428,8 +428,6 @@ REJECTED = [
     ("ca-negative", ["physics.artificial_viscosity=-0.1"], "physics.artificial_viscosity", ">= 0"),
     ("shifting-negative", ["physics.shifting=-0.01"], "physics.shifting", "[0, 0.5]"),
     ("shifting-big", ["physics.shifting=0.51"], "physics.shifting", "[0, 0.5]"),
-    ("compression-shift-negative", ["physics.compression_shift=-0.1"], "physics.compression_shift", "[0, 1]"),
-    ("compression-shift-big", ["physics.compression_shift=1.5"], "physics.compression_shift", "[0, 1]"),
     ("smagorinsky-negative", ["physics.smagorinsky=-0.1"], "physics.smagorinsky", ">= 0"),
     ("blending-zero", ["physics.blending=0"], "physics.blending", "> 0"),
     ("relax-p-zero", ["numerics.relaxation.pressure=0"], "numerics.relaxation.pressure", "(0, 1]"),
@@ -783,7 +781,7 @@ _KEY_NAMES = sorted({
     "weight", "kernel", "courant", "end_time", "tolerance", "max_iterations",
     "relaxation", "pressure", "velocity", "position", "startup_length", "max_dt",
     "min_dt", "threads", "neighbour_skin", "solver_tolerance", "artificial_viscosity", "turbulence", "shifting",
-    "smagorinsky", "blending", "shifting_surface", "wall_guard", "compression_shift", "kernel_sum",
+    "smagorinsky", "blending", "shifting_surface", "wall_guard", "kernel_sum",
     "lopsided", "b2_norm", "b1_det", "interval", "checkpoint_steps",
     "checkpoint_seconds", "frames", "type", "wall", "range",
 })

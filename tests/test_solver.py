@@ -101,8 +101,6 @@ def test_terms_a_scene_turns_off_are_not_computed(monkeypatch, tmp_path):
         monkeypatch.setattr(model, name, forbidden)
     monkeypatch.setattr(stepping, "viscous_acceleration", forbidden)
     monkeypatch.setattr(stepping, "shift_vectors", forbidden)
-    monkeypatch.setattr(stepping, "compression_shift", forbidden)
-    monkeypatch.setattr(stepping, "lattice_kernel_sum", forbidden)
     scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[
         f"numerics.dx={A / 10}", "fluid.viscosity=0", "physics.artificial_viscosity=0",
         "physics.turbulence=none", "physics.shifting=0"])

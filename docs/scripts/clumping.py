@@ -19,9 +19,7 @@ solver: the right-hand side of every interior fluid row gets
 k_i the kernel sum of particle i over its fluid neighbours and itself (--walls: all
 neighbours), k_0 the median of the interior fluid's k at the first use (the first
 step, before the flow has moved), --smooth: kappa
-Shepard-averaged over the fluid neighbours first. (The compression shift, the
-other remedy tried, is a solver option: physics.compression_shift, sph/shifting.py;
-run it with --alpha 0 --set physics.compression_shift=S.) The run's errors against Zhou et
+Shepard-averaged over the fluid neighbours first. The run's errors against Zhou et
 al. are printed at the end (for runs that reach t = 1 s). With numerics.projections > 1
 the source would be added to every projection's right-hand side: use 1.
 """
