@@ -67,8 +67,7 @@ class Viscosity:
 
     The Laplacian's coefficients (sph.physics.viscous_laplacian_coefficients) see the
     fluid only for free-slip walls, every neighbour for no-slip walls. ``implicit``:
-    the term is taken at u* by :class:`ImplicitViscosity` and this unit adds nothing
-    to the explicit accelerations."""
+    the term is taken at u* by :class:`ImplicitViscosity`, which carries this unit."""
 
     def __init__(self, nu0, c_a, dx, volumes, sources, walls, implicit=False):
         self.nu0, self.c_a, self.dx, self.volumes, self.sources = nu0, c_a, dx, volumes, sources
@@ -88,8 +87,6 @@ class Viscosity:
         return effective_viscosity(u, self.nu0, self.c_a, self.dx)
 
     def acceleration(self, ps):
-        if self.implicit:
-            return None
         return viscous_acceleration(ps.geom, self.coefficients(ps.geom), ps.u_k, self.nu(ps.u_k))
 
     def largest_nu(self, u):
@@ -116,6 +113,7 @@ class ImplicitViscosity:
     def __init__(self, viscosity, fluid, rho, pressure_force):
         self.viscosity, self.fluid, self.rho = viscosity, fluid, rho
         self.pressure_force = pressure_force
+        self.unit = viscosity.unit
 
     def predict(self, ps, u_star, u_wall):
         """u* from the explicit u* (``u_star``); the walls keep ``u_wall``."""
@@ -138,8 +136,8 @@ def _wall_rows(scene):
 
 
 def describe(scene, terms):
-    """The Units of a scene's model: its momentum terms, then the pressure, wall and
-    stabiliser units the stepper applies (sph.stepping)."""
+    """The Units of a scene's model: its momentum terms (explicit and implicit), then
+    the pressure, wall and stabiliser units the stepper applies (sph.stepping)."""
     n, ph, s = scene.numerics, scene.physics, scene.surface
     units = [t.unit for t in terms]
     if n.scheme == "implicit":
@@ -179,8 +177,9 @@ def build_model(scene, particles, fluid):
         implicit_step = n.viscous_step in ("implicit", "implicit-pressure")
         viscosity = Viscosity(f.viscosity, ph.artificial_viscosity, n.dx, particles.volumes,
                               fluid if ph.walls == "free-slip" else None, ph.walls, implicit=implicit_step)
-        terms.append(viscosity)
-        if implicit_step:
+        if not implicit_step:
+            terms.append(viscosity)
+        else:
             implicit.append(ImplicitViscosity(viscosity, fluid, f.density,
                                               pressure_force=n.viscous_step == "implicit-pressure"))
     if ph.turbulence == "sps":

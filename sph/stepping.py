@@ -167,7 +167,7 @@ class Stepper:
                                  if scene.surface.condition == "extrapolated" else None)
         # the momentum terms the scene asks for, each one unit (sph.model)
         self.terms, self.implicit_terms, self.viscosity = build_model(scene, particles, self.fluid)
-        self.units = describe(scene, self.terms)
+        self.units = describe(scene, self.terms + self.implicit_terms)
         self.freeze = True  # classification of the first pass kept over the iterations
         # wall rows: n . G(p) = rho n . (g + viscous terms), or rho g . n (the paper's form):
         # the viscous term at a moving lid's corners is singular and blew the cavity up
@@ -213,9 +213,7 @@ class Stepper:
         ps = Pass(geom, u_k, p_k, dt)
         acc = np.zeros_like(u_k)
         for term in self.terms:  # the explicit momentum terms (sph.model)
-            a = term.acceleration(ps)
-            if a is not None:
-                acc += a
+            acc += term.acceleration(ps)
         u_star = u_n + dt * acc
         for term in self.implicit_terms:  # the backward-Euler viscous step (walls keep u_wall)
             u_star = term.predict(ps, u_star, self.u_wall)

@@ -47,3 +47,27 @@ def test_the_getting_started_scene_runs(tmp_path):
     raw["numerics"]["end_time"] = 0.01
     result = run(parse_scene(raw), tmp_path, quiet=True)
     assert result["status"] == "completed"
+
+
+def test_user_files_carry_no_development_history():
+    word = "sess" + "ion"  # not spelled out, so that this file passes its own test
+    pattern = __import__("re").compile(rf"\b{word}s?\b", __import__("re").IGNORECASE)
+    offenders = []
+    for folder in ("docs", "sph", "fem_reference", "cases", "tests"):
+        for path in (ROOT / folder).rglob("*"):
+            if path.is_file() and path.suffix in (".md", ".py", ".toml", ".sh") and pattern.search(path.read_text()):
+                offenders.append(str(path.relative_to(ROOT)))
+    readme = (ROOT / "README.md").read_text()
+    assert not pattern.search(readme) and not offenders, offenders
+    assert len(readme.splitlines()) < 150
+
+
+def test_every_bundled_case_says_what_it_reproduces(capsys):
+    from sph.cli import main
+
+    for path in sorted((ROOT / "cases").glob("*.toml")):
+        head = "\n".join(path.read_text().splitlines()[:12])
+        assert "# Reproduces:" in head and "Run time" in head and "Expected:" in head, path.name
+    assert main(["list"]) == 0
+    listed = capsys.readouterr().out
+    assert all(path.stem in listed for path in (ROOT / "cases").glob("*.toml"))
