@@ -58,7 +58,8 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # 20,000 particles, every core above
     neighbour_skin = <by scheme>        # [0, 5] dx: Verlet-list skin (the same lists at any
                                         # value); absent: 0.5 implicit, 1.0 explicit
-    solver_tolerance = 1.0e-10          # (0, 1e-3]: relative residual of every pressure solve
+    solver_tolerance = <by tolerance>   # (0, 1e-3]: relative residual of every pressure solve;
+                                        # absent: 1e-3 x numerics.tolerance (1e-6)
     correct_changed_rows = true         # the kept factor corrected on the rows that changed
                                         # most since its build (results within the tolerance)
     shift_geometry = "new"              # the particle shift's geometry: "new" (at the step's new
@@ -223,6 +224,10 @@ PROBE_TYPES = ("front", "height", "pressure", "wall_pressure", "divergence")
 WALLS = ("left", "right", "bottom")
 
 #: Paper's Courant numbers (docs/method.md section 6) and shifting factors (section 7).
+# the pressure solves' relative residual, absent numerics.solver_tolerance: this fraction of
+# the implicit loop's tolerance (the solve's error in p is then about 1e-6 of the largest p,
+# a thousandth of what the loop tolerates between passes)
+SOLVE_OF_LOOP_TOLERANCE = 1.0e-3
 DEFAULT_COURANT = {"implicit": 0.12, "explicit": 0.05}
 DEFAULT_SHIFTING = {"implicit": 0.08, "explicit": 0.10}
 #: Verlet skins [dx]: the implicit passes of a step share one search (0.5 fastest for
@@ -342,7 +347,7 @@ class Numerics:
     projections: int = 1
     viscous_step: str = "explicit"
     neighbour_skin: float = 0.5
-    solver_tolerance: float = 1.0e-10
+    solver_tolerance: float = 1.0e-6
     correct_changed_rows: bool = True
     shift_geometry: str = "new"
 
@@ -757,7 +762,8 @@ def _parse_numerics(t: _Table) -> Numerics:
     projections = t.integer("projections", 1, lo=1)
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
     neighbour_skin = t.number("neighbour_skin", NEIGHBOUR_SKIN[scheme], lo=0.0, hi=5.0)
-    solver_tolerance = t.number("solver_tolerance", 1.0e-10, lo=0.0, hi=1.0e-3, lo_open=True)
+    solver_tolerance = t.number("solver_tolerance", min(SOLVE_OF_LOOP_TOLERANCE * tolerance, 1.0e-3),
+                                lo=0.0, hi=1.0e-3, lo_open=True)
     correct_changed_rows = t.boolean("correct_changed_rows", True)
     shift_geometry = t.choice("shift_geometry", SHIFT_GEOMETRIES, "new")
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,

@@ -59,6 +59,18 @@ def martin_moyce_model(time, front, height, a, n2, dx, g=9.81):
     return {"front": (np.sqrt(n2) * tau, (front + 0.5 * dx) / a), "height": (tau, height / (n2 * a))}
 
 
+def koshizuka_oka():
+    """Koshizuka & Oka's measured front (T, Z) of the column L wide, 2L high: T = t sqrt(2g/L)."""
+    return {"front": load("koshizuka_oka_1996/front.csv")}
+
+
+def koshizuka_oka_model(time, front, front0, L, g=9.81):
+    """A model's front in Koshizuka & Oka's variables, (T, Z) with Z = 1 + (x - x0)/L:
+    the front's advance from its start x0 (for this solver's lattice, x0 = L - dx/2,
+    which makes Z the Martin & Moyce scaling (x + dx/2)/L)."""
+    return np.asarray(time) * np.sqrt(2.0 * g / L), 1.0 + (np.asarray(front) - front0) / L
+
+
 def zhou(files=ZHOU_FILES, t0=ZHOU_T0, H=ZHOU_H, rho=1000.0, g=9.81):
     """Experimental H1, H2 (T, h/H) and wall pressure (T, p/(rho g H)); ``files``
     maps H1, H2, P to data files, ``t0`` is the gate opening on their clock."""

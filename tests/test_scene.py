@@ -254,7 +254,7 @@ def test_minimal_scene_defaults():
     assert n.courant == 0.12 and n.tolerance == 1e-3 and n.max_iterations == 50
     assert n.relaxation == Relaxation(pressure=0.3, velocity=0.4, position=0.4)
     assert n.startup_length is None and n.max_dt is None and n.min_dt == 1e-8 and n.threads == 0
-    assert n.neighbour_skin == 0.5 and n.solver_tolerance == 1e-10
+    assert n.neighbour_skin == 0.5 and n.solver_tolerance == pytest.approx(1e-6)
     p = s.physics
     assert (p.artificial_viscosity, p.turbulence, p.shifting) == (0.2, "none", 0.08)
     assert (p.smagorinsky, p.blending, p.shifting_surface, p.wall_guard) == (0.10, 0.08, "tangential", True)
@@ -1012,6 +1012,17 @@ def test_a_scene_too_large_to_build_is_refused_before_anything_is_allocated(over
     with pytest.raises(SceneError) as err:
         load_scene(zhou, overrides=[override])
     assert err.value.key == key
+
+
+def test_the_solver_tolerance_follows_the_loop_tolerance_unless_given():
+    def numerics(**keys):
+        raw = copy.deepcopy(MINIMAL)
+        raw["numerics"].update(keys)
+        return parse_scene(raw).numerics
+
+    assert numerics(tolerance=1e-5).solver_tolerance == pytest.approx(1e-8)
+    assert numerics(tolerance=10.0).solver_tolerance == pytest.approx(1e-3)  # the key's bound
+    assert numerics(tolerance=1e-5, solver_tolerance=1e-10).solver_tolerance == 1e-10
 
 
 def test_bundled_cases_by_name():

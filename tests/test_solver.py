@@ -23,7 +23,8 @@ def test_bundled_free_surface_scenes_use_the_default_numerics():
     resolution, end time, output and probes: one set of numerics for all."""
     import tomllib
 
-    for name in ("hydrostatic_tank", "martin_moyce_square", "martin_moyce_2to1", "zhou_1999", "janosi_wet_bed"):
+    for name in ("hydrostatic_tank", "martin_moyce_square", "martin_moyce_2to1", "zhou_1999", "janosi_wet_bed",
+                 "koshizuka_oka_1996"):
         raw = tomllib.loads((CASES / f"{name}.toml").read_text())
         assert "physics" not in raw and "surface" not in raw, name
         assert set(raw["numerics"]) <= {"dx", "end_time"}, name

@@ -93,3 +93,19 @@ def test_coarse_zhou_surge_and_impact_on_time(tmp_path):
     assert abs(e["peak"][0][1] / 0.68 - 1.0) < 0.5
     T, h2 = model["H2"]
     assert abs(T[np.argmax(h2 > 0.02 / V.ZHOU_H)] - 1.29) < 0.45
+
+
+def test_koshizuka_oka_column_front_leads_after_the_collapse(tmp_path):
+    """PySPH's dam break (a column 1 m x 2 m, benchmarks/pysph_dambreak.py) at 10
+    particles across: on the frictionless bed the front leads Koshizuka & Oka's from
+    T = 1.5 to 3 and lies within 20% of every point up to T = 3."""
+    scene = load_scene(CASES / "koshizuka_oka_1996.toml", overrides=["numerics.dx=0.1", "output.interval=0.05"])
+    result = run(scene, tmp_path, quiet=True)
+    assert result["status"] == "completed"
+    p = V.read_probes(tmp_path / "probes.csv")
+    T, Z = V.koshizuka_oka_model(p["time"], p["front"], 1.0 - 0.05, 1.0)
+    te, ze = V.koshizuka_oka()["front"]
+    keep = te <= 3.0
+    relative = np.interp(te[keep], T, Z) / ze[keep] - 1.0
+    assert np.all(relative[te[keep] >= 1.5] > 0.0)
+    assert np.abs(relative).max() < 0.2
