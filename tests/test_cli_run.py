@@ -255,7 +255,7 @@ def test_a_resume_with_other_settings_warns_and_names_them(tmp_path, capsys):
     with pytest.warns(RuntimeWarning, match=r"numerics\.correct_changed_rows: checkpoint True, now False") as rec:
         assert main(["run", SCENE, "--out", str(out), *args, "--set", "numerics.correct_changed_rows=false",
                      "--set", "numerics.courant=0.1", "--steps", "1", "--resume"]) == 0
-    assert "numerics.courant: checkpoint 0.12, now 0.1" in str(rec[0].message)
+    assert "numerics.courant: checkpoint 0.25, now 0.1" in str(rec[0].message)
     save_checkpoint(out, saved)
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)

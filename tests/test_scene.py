@@ -251,7 +251,7 @@ def test_minimal_scene_defaults():
     n = s.numerics
     assert n.h_over_dx == 2.5
     assert (n.scheme, n.operators, n.weight, n.kernel) == ("implicit", "consistent", "paper", "quadratic")
-    assert n.courant == 0.12 and n.tolerance == 1e-3 and n.max_iterations == 50
+    assert n.courant == 0.25 and n.tolerance == 1e-3 and n.max_iterations == 50
     assert n.relaxation == Relaxation(pressure=0.3, velocity=0.4, position=0.4)
     assert n.startup_length is None and n.max_dt is None and n.min_dt == 1e-8 and n.threads == 0
     assert n.neighbour_skin == 0.5 and n.solver_tolerance == pytest.approx(1e-6)
@@ -765,7 +765,7 @@ def test_to_dict_is_a_copy():
 
 def test_to_dict_fills_defaults():
     d = parse_scene(copy.deepcopy(MINIMAL)).to_dict()
-    assert d["numerics"]["courant"] == 0.12 and d["physics"]["shifting"] == 0.08
+    assert d["numerics"]["courant"] == 0.25 and d["physics"]["shifting"] == 0.08
     assert d["output"]["interval"] == pytest.approx(0.005)
     assert "max_dt" not in d["numerics"] and "validation" not in d
 

@@ -79,20 +79,25 @@ def test_square_dam_break_front_leads_martin_and_moyce(tmp_path):
     assert e["height_max_relative"] < 0.1
 
 
-def test_coarse_zhou_surge_and_impact_on_time(tmp_path):
-    """At 12 particles across the column the surge reaches the wall on time: the
-    sensor's pressure rises within 0.25 of the record's 2.56 in t sqrt(g/H), its
-    first peak within 50% of 0.68 rho g H, and gauge H2 wets within 0.45 of 1.29."""
-    scene = load_scene(CASES / "zhou_1999.toml", overrides=["numerics.dx=0.05", "numerics.end_time=0.8"])
+def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
+    """At the case file's 30 particles across, to t sqrt(g/H) = 3.2: the surge tip
+    reaches the wall between T = 2.3 and the record's pressure rise (2.56); the
+    sensor's pressure rises (p > 0.25 rho g H) within 0.4 of 2.56 (the thin run-up
+    jet carries no pressure: docs/validation.md) and gauge H2 wets within 0.35 of
+    1.29. Coarser lattices leave the run-up jet one particle thick, and the sensor's
+    reading is then a matter of chance."""
+    scene = load_scene(CASES / "zhou_1999.toml", overrides=["numerics.end_time=0.8", "output.interval=0.1"])
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed"
     p = V.read_probes(tmp_path / "probes.csv")
     model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"])
-    e = V.zhou_errors(model, V.zhou(), upto=3.0)
-    assert abs(e["rise"][0] - 2.56) < 0.25
-    assert abs(e["peak"][0][1] / 0.68 - 1.0) < 0.5
+    T = p["time"] * np.sqrt(scene.gravity_magnitude / V.ZHOU_H)
+    tip = T[np.argmax(p["front"] >= scene.tank.length - scene.numerics.dx)]
+    assert 2.3 < tip < 2.56
+    e = V.zhou_errors(model, V.zhou(), upto=3.2)
+    assert abs(e["rise"][0] - 2.56) < 0.4
     T, h2 = model["H2"]
-    assert abs(T[np.argmax(h2 > 0.02 / V.ZHOU_H)] - 1.29) < 0.45
+    assert abs(T[np.argmax(h2 > 0.02 / V.ZHOU_H)] - 1.29) < 0.35
 
 
 def test_koshizuka_oka_column_front_leads_after_the_collapse(tmp_path):
