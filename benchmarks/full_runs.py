@@ -37,8 +37,8 @@ from sph.stepping import threads_per_run
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_RESOLUTION = ["numerics.dx=0.0118"]
 CONFIGS = [
-    "implicit (Anderson), C = 0.12:",
-    "implicit, paper's relaxation, C = 0.12: numerics.acceleration=\"none\"",
+    "implicit (Anderson), C = 0.25:",
+    "implicit, paper's relaxation, C = 0.25: numerics.acceleration=\"none\"",
     "explicit, C = 0.2: numerics.scheme=\"explicit\" numerics.courant=0.2 physics.shifting=0.10",
     "explicit, C = 0.3: numerics.scheme=\"explicit\" numerics.courant=0.3 physics.shifting=0.10",
 ]

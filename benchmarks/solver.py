@@ -170,9 +170,9 @@ def measure(scene, steps, warmup=100):
 
 
 SCHEMES = (  # Table 1's rows: (label, overrides on the scene's own settings)
-    ("implicit (Anderson, C = 0.12)", []),
+    ("implicit (Anderson, C = 0.25)", []),
     ("implicit, the paper's relaxation", ["numerics.acceleration=none"]),
-    ("implicit, C = 0.2", ["numerics.courant=0.2"]),
+    ("implicit, C = 0.12", ["numerics.courant=0.12"]),
     ("explicit (C = 0.05)", ["numerics.scheme=explicit"]),
     ("explicit, C = 0.2", ["numerics.scheme=explicit", "numerics.courant=0.2"]),
 )
