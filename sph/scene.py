@@ -58,8 +58,9 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # 20,000 particles, every core above
     neighbour_skin = <by scheme>        # [0, 5] dx: Verlet-list skin (the same lists at any
                                         # value); absent: 0.5 implicit, 1.0 explicit
-    solver_tolerance = <by tolerance>   # (0, 1e-3]: relative residual of every pressure solve;
-                                        # absent: 1e-3 x numerics.tolerance (1e-6)
+    solver_tolerance = <by scheme>      # (0, 1e-3]: relative residual of every pressure solve;
+                                        # absent: 1e-3 x numerics.tolerance (1e-6) implicit,
+                                        # 1e-10 explicit
     correct_changed_rows = true         # the kept factor corrected on the rows that changed
                                         # most since its build (results within the tolerance)
     shift_geometry = "new"              # the particle shift's geometry: "new" (at the step's new
@@ -224,10 +225,18 @@ PROBE_TYPES = ("front", "height", "pressure", "wall_pressure", "divergence")
 WALLS = ("left", "right", "bottom")
 
 #: Paper's Courant numbers (docs/method.md section 6) and shifting factors (section 7).
-# the pressure solves' relative residual, absent numerics.solver_tolerance: this fraction of
-# the implicit loop's tolerance (the solve's error in p is then about 1e-6 of the largest p,
-# a thousandth of what the loop tolerates between passes)
+# the pressure solves' relative residual, absent numerics.solver_tolerance: in the implicit
+# scheme this fraction of its loop's tolerance (the solve's error in p is then about 1e-6 of
+# the largest p, a thousandth of what the loop tolerates between passes); the explicit
+# projection, whose solve error no later pass corrects, to EXPLICIT_SOLVER_TOLERANCE
 SOLVE_OF_LOOP_TOLERANCE = 1.0e-3
+EXPLICIT_SOLVER_TOLERANCE = 1.0e-10
+
+
+def _default_solver_tolerance(scheme, tolerance):
+    if scheme == "explicit":
+        return EXPLICIT_SOLVER_TOLERANCE
+    return min(SOLVE_OF_LOOP_TOLERANCE * tolerance, 1.0e-3)
 DEFAULT_COURANT = {"implicit": 0.25, "explicit": 0.05}
 DEFAULT_SHIFTING = {"implicit": 0.08, "explicit": 0.10}
 #: Verlet skins [dx]: the implicit passes of a step share one search (0.5 fastest for
@@ -762,7 +771,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     projections = t.integer("projections", 1, lo=1)
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
     neighbour_skin = t.number("neighbour_skin", NEIGHBOUR_SKIN[scheme], lo=0.0, hi=5.0)
-    solver_tolerance = t.number("solver_tolerance", min(SOLVE_OF_LOOP_TOLERANCE * tolerance, 1.0e-3),
+    solver_tolerance = t.number("solver_tolerance", _default_solver_tolerance(scheme, tolerance),
                                 lo=0.0, hi=1.0e-3, lo_open=True)
     correct_changed_rows = t.boolean("correct_changed_rows", True)
     shift_geometry = t.choice("shift_geometry", SHIFT_GEOMETRIES, "new")

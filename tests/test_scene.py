@@ -1014,7 +1014,7 @@ def test_a_scene_too_large_to_build_is_refused_before_anything_is_allocated(over
     assert err.value.key == key
 
 
-def test_the_solver_tolerance_follows_the_loop_tolerance_unless_given():
+def test_the_implicit_solver_tolerance_follows_the_loop_tolerance_unless_given():
     def numerics(**keys):
         raw = copy.deepcopy(MINIMAL)
         raw["numerics"].update(keys)
@@ -1023,6 +1023,7 @@ def test_the_solver_tolerance_follows_the_loop_tolerance_unless_given():
     assert numerics(tolerance=1e-5).solver_tolerance == pytest.approx(1e-8)
     assert numerics(tolerance=10.0).solver_tolerance == pytest.approx(1e-3)  # the key's bound
     assert numerics(tolerance=1e-5, solver_tolerance=1e-10).solver_tolerance == 1e-10
+    assert numerics(scheme="explicit", tolerance=1e-5).solver_tolerance == 1e-10  # no loop
 
 
 def test_bundled_cases_by_name():
