@@ -9,9 +9,11 @@ run, against Koshizuka & Oka's measured front.
 The scene: a column L = 1 m wide and 2 m high at the left wall of a tank 4 m long,
 dx = 0.03 m (2,211 fluid particles here), gravity 9.81 m/s^2, to t = --tf (0.7 s:
 T = t sqrt(2g/L) = 3.1, when the front reaches the far wall).
-- PySPH: ``pysph run dam_break_2d --scheme sisph --openmp --tf TF -d DIR``, the
-  example as it ships (OpenMP on every core). A first process with --max-steps 3
-  compiles its generated code (or loads it from ~/.pysph); the timed processes load it.
+- PySPH: ``pysph run dam_break_2d --scheme sisph --openmp --tf TF --pfreq 20 -d DIR``,
+  the example as it ships (OpenMP on every core) but for an output file every 20 steps
+  (15.6 ms; as shipped it writes 8 files, too few to follow the front). A first process
+  with --max-steps 3 compiles its generated code (or loads it from ~/.pysph); the timed
+  processes load it.
 - Ours: ``sph run cases/koshizuka_oka_1996.toml`` at the solver's defaults (its own
   thread count), after a 2-step run that loads numba's cache; --set adds overrides.
 
@@ -47,6 +49,7 @@ SCENE = ROOT / "cases" / "koshizuka_oka_1996.toml"
 L = 1.0  # m, the column's width
 G = 9.81
 UPTO = 3.0  # compare at the measured points with T <= 3
+PYSPH_OUTPUT_STEPS = 20  # PySPH writes a file every this many steps (dt = 0.78 ms)
 
 # read in PySPH's interpreter: (t, max x of the fluid) of every output file of a run
 PYSPH_FRONT = """
@@ -77,7 +80,9 @@ def run_pysph(python, out, tf, warmup):
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir(parents=True)
     cmd = [python, "-c", "import sys; " + PYSPH_CLI, "run", "dam_break_2d", "--scheme", "sisph", "--openmp",
-           "--tf", str(tf), "-d", str(out)] + (["--max-steps", "3"] if warmup else [])
+           "--tf", str(tf), "--pfreq", str(PYSPH_OUTPUT_STEPS), "-d", str(out)]
+    if warmup:
+        cmd += ["--max-steps", "3"]
     t0 = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True)
     elapsed = time.perf_counter() - t0

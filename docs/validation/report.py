@@ -239,6 +239,41 @@ def wet_bed(base, figdir):
     return head + rows
 
 
+def zhou_gauge_timing(base):
+    """Medians over the implicit runs at the case resolution of: the mean H1 depth over
+    T in [2.2, 2.7] (the surge just behind the tip), the T at which the reflected bore
+    first lifts H1 above 0.35 H after T = 4.5, and H1's largest depth over T in
+    [5.4, 6]; each with the record's value. None without runs."""
+    record = V.zhou()["H1"]
+
+    def measures(T, h):
+        early = float(np.mean(np.interp(np.linspace(2.2, 2.7, 11), T, h)))
+        bore = float(T[np.argmax((T > 4.5) & (h > 0.35))]) if np.any((T > 4.5) & (h > 0.35)) else float("nan")
+        late = (T > 5.4) & (T < 6.0)
+        return early, bore, float(h[late].max()) if late.any() else float("nan")
+
+    model = []
+    for seed, summary, probes in ensembles(base, "zhou_1999").get(("case", "implicit"), []):
+        if summary["status"] == "completed":
+            m = V.zhou_model(probes["time"], probes["H1"], probes["H2"], probes["P"])
+            model.append(measures(*m["H1"]))
+    if not model:
+        return None
+    return tuple(float(np.median(col)) for col in zip(*model)), measures(*record)
+
+
+def zhou_timing_lines(base):
+    measured = zhou_gauge_timing(base)
+    if measured is None:
+        return []
+    (early, bore, late), (early_x, bore_x, late_x) = measured
+    return [f"  That depth is smaller than measured: just behind the tip (T = 2.2-2.7) H1 reads {early:.3f} H",
+            f"  against the record's {early_x:.3f} H (median of the implicit runs at dx = 0.02 m). The gauges'",
+            f"  RMS errors come from the same surge (H2 wets late) and from the reflected bore, which",
+            f"  reaches H1 at T = {bore:.2f} against {bore_x:.2f} and lifts it to {late:.2f} H against {late_x:.2f} H",
+            "  (the height probe reads the highest water over the gauge, air pockets under it included)."]
+
+
 def write_report(base, docs):
     figdir = docs / "validation" / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
@@ -265,9 +300,9 @@ def write_report(base, docs):
               "  the collapse than the measured one: the friction it leaves out.",
               "- **Zhou.** The surge tip reaches the wall on time (T = 2.5), but the sensor's pressure",
               "  rises late: the first water at the wall is a tongue a few particles thick, all of",
-              "  them free-surface particles, so the wall under it carries little pressure until the",
-              "  body of the surge arrives. The gauges' RMS errors come from the same timing (H2 wets",
-              "  about 0.25 late) and from the reflected bore, which reaches H1 earlier than measured.",
+              "  them free-surface particles, and the high pressure of its impact stays below the",
+              "  sensor, at the foot of the wall, within a height of about the incoming depth.",
+              *zhou_timing_lines(base),
               "- **Completion.** The completed column counts the ensemble members that reached the",
               "  end time; a member that stopped is listed under its table with its cause.", ""]
     lines += ["## Martin & Moyce 1952: collapse of a column on a dry bed", "",
