@@ -6,7 +6,7 @@
                                 [--versions TREE_A TREE_B ... [--repeats 3]]
 
 Table 1 (per scheme: the scene's own settings, Anderson mixing, and the explicit
-projection at C = 0.05 and 0.2; SCHEMES below): it skips --warmup steps (so that the
+projection at C = 0.1 and 0.2; SCHEMES below): it skips --warmup steps (so that the
 flow has developed and the implicit loop does its usual number of passes), then
 times --steps steps and prints particles, mean iterations per step and the time per
 iteration split into neighbours (the search, or the kept candidates of the Verlet
@@ -173,7 +173,7 @@ SCHEMES = (  # Table 1's rows: (label, overrides on the scene's own settings)
     ("implicit (Anderson, C = 0.25)", []),
     ("implicit, the paper's relaxation", ["numerics.acceleration=none"]),
     ("implicit, C = 0.12", ["numerics.courant=0.12"]),
-    ("explicit (C = 0.05)", ["numerics.scheme=explicit"]),
+    ("explicit (C = 0.1)", ["numerics.scheme=explicit"]),
     ("explicit, C = 0.2", ["numerics.scheme=explicit", "numerics.courant=0.2"]),
 )
 

@@ -42,7 +42,7 @@ Scene file layout and defaults (``required`` keys have no default)::
     operators = "consistent"            # "consistent" | "standard" (classical SPH, for comparison)
     weight = "paper"                    # pair weight: "paper" (W/r) | "fm11" (dW/dr)
     kernel = "quadratic"                # "quadratic" (the paper's) | "wendland"
-    courant = 0.25 implicit / 0.05 explicit   # (0, 2.0]: C of dt = C dx / U
+    courant = 0.25 implicit / 0.1 explicit    # (0, 2.0]: C of dt = C dx / U
     tolerance = 1.0e-3                  # > 0: the implicit loop stops when p changes by less
                                         # than this x rho g H between passes
     max_iterations = 50                 # integer >= 1: passes of the implicit loop
@@ -237,7 +237,7 @@ def _default_solver_tolerance(scheme, tolerance):
     if scheme == "explicit":
         return EXPLICIT_SOLVER_TOLERANCE
     return min(SOLVE_OF_LOOP_TOLERANCE * tolerance, 1.0e-3)
-DEFAULT_COURANT = {"implicit": 0.25, "explicit": 0.05}
+DEFAULT_COURANT = {"implicit": 0.25, "explicit": 0.1}
 DEFAULT_SHIFTING = {"implicit": 0.08, "explicit": 0.10}
 #: Verlet skins [dx]: the implicit passes of a step share one search (0.5 fastest for
 #: Anderson); an explicit step at C = 0.3 moves particles past a 0.5 skin's dx/4 in

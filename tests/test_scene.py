@@ -268,7 +268,7 @@ def test_minimal_scene_defaults():
 def test_explicit_scheme_defaults():
     raw = apply_overrides(MINIMAL, ["numerics.scheme=explicit"])
     s = parse_scene(raw)
-    assert s.numerics.courant == 0.05
+    assert s.numerics.courant == 0.1
     assert s.physics.shifting == 0.10
     assert s.numerics.neighbour_skin == 1.0  # (0.5 implicit: test_minimal_scene_defaults)
     assert parse_scene(apply_overrides(raw, ["numerics.neighbour_skin=0.5"])).numerics.neighbour_skin == 0.5

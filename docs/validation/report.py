@@ -282,7 +282,7 @@ def write_report(base, docs):
         "# Validation against the experiments", "",
         "Every case runs at the defaults (the case files set only geometry, resolution, end time,",
         "output and probes): frictionless walls, c_a = 0.2 between fluid particles, the implicit",
-        "scheme at C = 0.25 with Anderson mixing, the explicit one at C = 0.05. Each row is an",
+        "scheme at C = 0.25 with Anderson mixing, the explicit one at C = 0.1. Each row is an",
         "ensemble: the regular lattice and six lattices moved by a seeded 1%-of-dx disorder at the",
         "case file's resolution, the regular lattice alone at the source paper's "
         f"({', '.join(f'{c} dx = {dx}' for c, dx in paper.items())}).",
