@@ -7,7 +7,7 @@ file's numerics, which are the solver's defaults; only dx, the scheme and the
 lattice change.
 """
 SCHEMES = ("implicit", "explicit")
-SEEDS = {"case": range(7), "paper": range(1)}  # regular lattice + six seeds; the paper's dx: regular only
+SEEDS = {"case": range(7), "paper": range(3)}  # the regular lattice and six seeds; two at the paper's dx
 CASES = {
     # case file: {resolution label: dx}
     "martin_moyce_square": {"case": 0.0019, "paper": 0.00095},  # a/30, a/60

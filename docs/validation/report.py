@@ -284,7 +284,7 @@ def write_report(base, docs):
         "output and probes): frictionless walls, c_a = 0.2 between fluid particles, the implicit",
         "scheme at C = 0.25 with Anderson mixing, the explicit one at C = 0.1. Each row is an",
         "ensemble: the regular lattice and six lattices moved by a seeded 1%-of-dx disorder at the",
-        "case file's resolution, the regular lattice alone at the source paper's "
+        "case file's resolution, the regular lattice and two of the disordered ones at the source paper's "
         f"({', '.join(f'{c} dx = {dx}' for c, dx in paper.items())}).",
         "Cells give the median / the worst member over the completed runs. Wall-clock: one thread",
         "each, two runs at a time on a 2-core machine.", "",
