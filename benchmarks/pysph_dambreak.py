@@ -116,12 +116,11 @@ def run_ours(out, tf, overrides, warmup):
     r = {"stepping_s": float(s["wall_clock_s"]), "command_s": elapsed, "steps": s["steps"],
          "fluid": s["fluid_particles"], "iterations_mean": s["iterations_mean"]}
     if not warmup:
+        from sph.particles import FLUID, scene_particles
+        from sph.scene import load_scene
         from sph.validation import read_probes
 
         p = read_probes(out / "probes.csv")
-        from sph.particles import FLUID, scene_particles
-        from sph.scene import load_scene
-
         start = scene_particles(load_scene(SCENE, [f"numerics.end_time={tf}", *overrides]))
         x0 = float(start.positions[start.kind == FLUID, 0].max())
         r.update(t=[0.0, *p["time"].tolist()], x=[x0, *p["front"].tolist()])

@@ -224,21 +224,16 @@ SHIFT_GEOMETRIES = ("new", "pass")
 PROBE_TYPES = ("front", "height", "pressure", "wall_pressure", "divergence")
 WALLS = ("left", "right", "bottom")
 
-#: Paper's Courant numbers (docs/method.md section 6) and shifting factors (section 7).
-# the pressure solves' relative residual, absent numerics.solver_tolerance: in the implicit
-# scheme this fraction of its loop's tolerance (the solve's error in p is then about 1e-6 of
-# the largest p, a thousandth of what the loop tolerates between passes); the explicit
-# projection, whose solve error no later pass corrects, to EXPLICIT_SOLVER_TOLERANCE
-SOLVE_OF_LOOP_TOLERANCE = 1.0e-3
-EXPLICIT_SOLVER_TOLERANCE = 1.0e-10
-
-
-def _default_solver_tolerance(scheme, tolerance):
-    if scheme == "explicit":
-        return EXPLICIT_SOLVER_TOLERANCE
-    return min(SOLVE_OF_LOOP_TOLERANCE * tolerance, 1.0e-3)
+#: Courant numbers: the largest at which every run of the validation ensembles completes
+#: (docs/performance.md); the paper's shifting factors (docs/method.md section 7).
 DEFAULT_COURANT = {"implicit": 0.25, "explicit": 0.1}
 DEFAULT_SHIFTING = {"implicit": 0.08, "explicit": 0.10}
+#: The pressure solves' relative residual, absent numerics.solver_tolerance: in the implicit
+#: scheme this fraction of its loop's tolerance (the solve's error in p is then about 1e-6 of
+#: the largest p, a thousandth of what the loop tolerates between passes); in the explicit
+#: projection, whose solve error no later pass corrects, EXPLICIT_SOLVER_TOLERANCE.
+SOLVE_OF_LOOP_TOLERANCE = 1.0e-3
+EXPLICIT_SOLVER_TOLERANCE = 1.0e-10
 #: Verlet skins [dx]: the implicit passes of a step share one search (0.5 fastest for
 #: Anderson); an explicit step at C = 0.3 moves particles past a 0.5 skin's dx/4 in
 #: most steps (1.0: 3-6% faster per step at C = 0.2-0.3, 2% slower at C = 0.05, where
@@ -734,6 +729,12 @@ def _parse_tank(t: _Table) -> Tank:
                          f"{_fmt(lid_velocity)} needs a lid: set tank.lid = true "
                          f"or tank.lid_velocity = 0")
     return Tank(length=length, height=height, lid=lid, lid_velocity=lid_velocity)
+
+
+def _default_solver_tolerance(scheme, tolerance):
+    if scheme == "explicit":
+        return EXPLICIT_SOLVER_TOLERANCE
+    return min(SOLVE_OF_LOOP_TOLERANCE * tolerance, 1.0e-3)  # (the key's upper bound)
 
 
 def _parse_numerics(t: _Table) -> Numerics:

@@ -108,7 +108,7 @@ def test_koshizuka_oka_column_front_leads_after_the_collapse(tmp_path):
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed"
     p = V.read_probes(tmp_path / "probes.csv")
-    T, Z = V.koshizuka_oka_model(p["time"], p["front"], 1.0 - 0.05, 1.0)
+    T, Z = V.koshizuka_oka_model(p["time"], p["front"], 1.0 - 0.5 * scene.numerics.dx, 1.0)
     te, ze = V.koshizuka_oka()["front"]
     keep = te <= 3.0
     relative = np.interp(te[keep], T, Z) / ze[keep] - 1.0
