@@ -11,7 +11,8 @@ capture: runs the scene (sph.stepping.Stepper, shifting as `sph run` does) for
 --warmup steps, then records every call of sph.pressure.solve_system of the next
 --steps steps: the row-scaled matrix, right-hand side, first guess, tolerance and
 preconditioner kind (full systems: one row per particle, so a kept preconditioner
-serves the next ones, as in the run).
+serves the next ones, as in the run), and which solves open a time step (each step
+builds its own changed-row correction, sph.pressure.new_step).
 
 replay: solves the captured sequence once per policy, each with a reuse dict of its
 own (as a run carries it from solve to solve), alternating the policies over
@@ -111,8 +112,10 @@ def capture(args):
     def recording(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, reuse=None,
                   correct_changed_rows=True):
         A = A.tocsr()
+        # a solve without the kept factor's correction opens a time step (sph.pressure.new_step)
+        opens = reuse is None or reuse.get("corrected") is None
         systems.append((A.indptr.copy(), A.indices.copy(), A.data.copy(), np.array(b),
-                        None if x0 is None else np.array(x0), rtol, preconditioner))
+                        None if x0 is None else np.array(x0), rtol, preconditioner, opens))
         return original(A, b, x0, preconditioner, rtol, maxiter, reuse, correct_changed_rows)
 
     pressure.solve_system = recording
@@ -123,10 +126,10 @@ def capture(args):
     n = len(systems)
     out = {"count": n, "t_start": t0, "t_end": s.time, "scene": str(args.scene),
            "sets": np.array(args.set or [], dtype=str)}
-    for k, (indptr, indices, data, b, x0, rtol, kind) in enumerate(systems):
+    for k, (indptr, indices, data, b, x0, rtol, kind, opens) in enumerate(systems):
         out[f"indptr{k}"], out[f"indices{k}"], out[f"data{k}"], out[f"b{k}"] = indptr, indices, data, b
         out[f"x0{k}"] = np.array([]) if x0 is None else x0
-        out[f"rtol{k}"], out[f"kind{k}"] = rtol, kind
+        out[f"rtol{k}"], out[f"kind{k}"], out[f"opens{k}"] = rtol, kind, opens
     np.savez(args.out, **out)
     print(f"{n} systems of {systems[0][3].size if n else 0} rows from t = {t0:.3f} to {s.time:.3f} s -> {args.out}")
 
@@ -139,7 +142,8 @@ def load_systems(path):
         n = indptr.size - 1
         A = sp.csr_matrix((z[f"data{k}"], z[f"indices{k}"], indptr), shape=(n, n))
         x0 = z[f"x0{k}"]
-        systems.append((A, z[f"b{k}"], x0 if x0.size else None, float(z[f"rtol{k}"]), str(z[f"kind{k}"])))
+        opens = bool(z[f"opens{k}"]) if f"opens{k}" in z else True
+        systems.append((A, z[f"b{k}"], x0 if x0.size else None, float(z[f"rtol{k}"]), str(z[f"kind{k}"]), opens))
     return systems, float(z["t_start"]), float(z["t_end"])
 
 
@@ -177,7 +181,9 @@ def replay_once(systems, settings):
     solutions = []
     with policy_in_force(settings):
         t0 = time.perf_counter()
-        for A, b, x0, rtol, kind in systems:
+        for A, b, x0, rtol, kind, opens in systems:
+            if opens:  # the first solve of a time step: its own changed-row correction
+                pressure.new_step(reuse)
             rtol = settings.get("rtol", rtol)
             kind = settings.get("preconditioner", kind)
             before = reuse.get("builds", 0)
@@ -225,7 +231,7 @@ def factor(args):
     systems, _, _ = load_systems(args.systems)
     if not 0 <= args.index < len(systems):
         raise SystemExit(f"--index: {args.index} is not one of the {len(systems)} captured systems (0-{len(systems) - 1})")
-    A, b, x0, rtol, _ = systems[args.index]
+    A, b, x0, rtol, *_ = systems[args.index]
     print(f"\nsystem {args.index} of {args.systems}: {A.shape[0]} rows, {A.nnz} nonzeros; medians of {args.repeats}\n")
     print("| preconditioner | build [ms] | nonzeros of L + U / of A | application [ms] | applications |")
     print("|---|---|---|---|---|")

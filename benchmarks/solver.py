@@ -23,8 +23,7 @@ is rebuilt now and then (the builds column): a build in the window costs the sol
 column several times its application cost. Still water converges in one iteration a
 step, so the total is a whole step's cost; "of which the loop" is the implicit loop
 alone (its geometries and passes, StepReport.seconds, with the geometry a step is
-handed where no shift came between: numerics.shift_geometry = "pass"): the
-iterations themselves. The rest of a step comes once a step whatever its iterations:
+handed where no shift came between): the iterations themselves. The rest of a step comes once a step whatever its iterations:
 the closing geometry at r^{n+1} (the divergence, and the shift's geometry), the shift
 and the time step.
 

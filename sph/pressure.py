@@ -344,7 +344,9 @@ def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, re
     its preconditioner, built for an earlier matrix, is used again; with
     ``correct_changed_rows`` corrected on the rows that changed most since
     (:func:`changed_rows`, :func:`corrected`: a function of the two matrices, so a
-    resumed run repeats itself). A kept factor
+    resumed run repeats itself). The correction is built at the first solve after
+    :func:`new_step` (the stepper calls it once per time step) or after a rebuild,
+    and serves the solves that follow it. A kept factor
     costs more applications per solve than a fresh one; it is rebuilt before the
     next solve once those extra applications add up to REBUILD_APPLICATIONS (about
     what a rebuild costs: the rent-or-buy rule, never more than twice the best
@@ -371,8 +373,10 @@ def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, re
             t1 = time.perf_counter()
             fresh = reuse["fresh_iterations"]
             M = reuse["M"]
-            if correct_changed_rows:
-                M = corrected(M, A, changed_rows(reuse["matrix"], A))
+            if correct_changed_rows:  # one correction serves until new_step(reuse)
+                if reuse.get("corrected") is None:
+                    reuse["corrected"] = corrected(M, A, changed_rows(reuse["matrix"], A))
+                M = reuse["corrected"]
             x, iterations, residual = _krylov(A, b, x0, M, rtol, fresh + REBUILD_APPLICATIONS)
             if not residual <= accept:
                 x = None
@@ -390,7 +394,7 @@ def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, re
             iterations += fresh
             if reuse is not None:
                 reuse.update(shape=A.shape, kind=preconditioner, M=M, matrix=A, fresh_iterations=max(fresh, 2),
-                             stale=False, excess=0, builds=reuse.get("builds", 0) + 1)
+                             stale=False, excess=0, builds=reuse.get("builds", 0) + 1, corrected=None)
     t2 = time.perf_counter()
     residual = float(residual) / norm_b
     info = SolveInfo(iterations, residual, 0.0, t1 - t0, t2 - t1, A.shape[0], preconditioner)
@@ -399,6 +403,13 @@ def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, re
             f"pressure solve did not converge: relative residual {residual:.3e} after "
             f"{iterations} Krylov iterations ({preconditioner} preconditioner, {A.shape[0]} unknowns)")
     return x, info
+
+
+def new_step(reuse):
+    """Drop the kept factor's changed-row correction: the next solve builds it anew
+    for its matrix. Called once per time step, so the passes of a step share one
+    correction, built at its first solve (the rows change little between passes)."""
+    reuse.pop("corrected", None)
 
 
 def reuse_state(reuse):

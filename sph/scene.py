@@ -63,9 +63,6 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # 1e-10 explicit
     correct_changed_rows = true         # the kept factor corrected on the rows that changed
                                         # most since its build (results within the tolerance)
-    shift_geometry = "new"              # the particle shift's geometry: "new" (at the step's new
-                                        # positions) | "pass" (the step's first pass's: one
-                                        # geometry a step fewer)
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
                                         # for quadratics: a more accurate first solve, less
                                         # robust at impacts)
@@ -220,7 +217,6 @@ SHIFTING_SURFACE_MODES = ("tangential", "full", "off")
 WALL_MODES = ("free-slip", "no-slip")
 ACCELERATIONS = ("none", "anderson")
 VISCOUS_STEPS = ("explicit", "implicit", "implicit-pressure")
-SHIFT_GEOMETRIES = ("new", "pass")
 PROBE_TYPES = ("front", "height", "pressure", "wall_pressure", "divergence")
 WALLS = ("left", "right", "bottom")
 
@@ -266,8 +262,7 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
                  "startup_length", "max_dt", "min_dt", "threads", "wall_gradient",
                  "preconditioner", "wall_condition", "disorder", "seed", "acceleration", "projections",
-                 "viscous_step", "neighbour_skin", "solver_tolerance", "correct_changed_rows",
-                 "shift_geometry"),
+                 "viscous_step", "neighbour_skin", "solver_tolerance", "correct_changed_rows"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
                 "blending", "shifting_surface", "wall_guard", "walls"),
@@ -353,7 +348,6 @@ class Numerics:
     neighbour_skin: float = 0.5
     solver_tolerance: float = 1.0e-6
     correct_changed_rows: bool = True
-    shift_geometry: str = "new"
 
     @property
     def h(self) -> float:
@@ -775,7 +769,6 @@ def _parse_numerics(t: _Table) -> Numerics:
     solver_tolerance = t.number("solver_tolerance", _default_solver_tolerance(scheme, tolerance),
                                 lo=0.0, hi=1.0e-3, lo_open=True)
     correct_changed_rows = t.boolean("correct_changed_rows", True)
-    shift_geometry = t.choice("shift_geometry", SHIFT_GEOMETRIES, "new")
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
@@ -786,7 +779,7 @@ def _parse_numerics(t: _Table) -> Numerics:
                     acceleration=acceleration,
                     projections=projections, viscous_step=viscous_step,
                     neighbour_skin=neighbour_skin, solver_tolerance=solver_tolerance,
-                    correct_changed_rows=correct_changed_rows, shift_geometry=shift_geometry)
+                    correct_changed_rows=correct_changed_rows)
 
 
 def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:

@@ -35,7 +35,7 @@ from .neighbours import VerletList
 from .particles import FLUID, WALL, WALL_IDS
 from .model import Pass, build_model, describe
 from .physics import viscous_acceleration
-from .pressure import pressure_rhs, restore_reuse, reuse_state, solve_pressure
+from .pressure import new_step, pressure_rhs, restore_reuse, reuse_state, solve_pressure
 from .shifting import limit_to_walls, shift_vectors, taylor_correct
 from .surface import submerged_counts
 from .vectors import lengths
@@ -65,7 +65,7 @@ class StepReport:
     iterations: int
     pressure_change: float  # last max|p^{k+1} - p^k| / (rho g H)
     gmres_iterations: int  # summed over the passes
-    divergence: np.ndarray  # D(u^{n+1}) at r^{n+1}: before shifting, or after it (shift_geometry "pass")
+    divergence: np.ndarray  # D(u^{n+1}) at r^{n+1}, before shifting
     geometry: object  # at r^{n+1}, the same
     seconds: dict  # the loop's "geometry" and the rest of it ("pass": passes, mixing, tests); "closing": at r^{n+1}
 
@@ -183,11 +183,9 @@ class Stepper:
         self.preconditioner = {}
         # candidate neighbour pairs kept over passes and steps (the same lists as a search)
         self.neighbours = VerletList(n.neighbour_skin * n.dx)
-        # particles are shifted after a step (the paper's shifting):
-        # with the geometry at the new positions (numerics.shift_geometry = "new", by
-        # Stepper.shift) or, inside Stepper.step, with the step's first pass's ("pass")
+        # particles are shifted after a step (the paper's shifting), with the geometry
+        # at the step's new positions (Stepper.shift)
         self.shifts = ph.shifting > 0.0
-        self.shift_in_step = self.shifts and n.shift_geometry == "pass"
 
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
@@ -359,16 +357,27 @@ class Stepper:
         u.reshape(-1)[entries] = x[m:] * (self.dx / dt)
         return r, u
 
+    def _predicted_positions(self, r_n, u_n, dt):
+        """Where the implicit loop starts: the forward-Euler positions r^n + dt u^n of
+        the fluid, kept dx/2 off the walls (an O(dt^2) guess of r^{n+1}, where r^n is
+        O(dt) off). The first pass's classification (free surface, dry and contact
+        walls), kept over the loop, is then the one at about the new positions."""
+        free = np.where(self.fluid[:, None], r_n + dt * u_n, r_n)
+        return limit_to_walls(r_n, free, self.walls, self.margin)
+
     def step(self, state, dt, geom=None):
         """Advance ``state`` by dt; ``geom`` is the geometry at state.positions if known.
 
-        Returns the new state (shifted, with numerics.shift_geometry = "pass") and a
-        StepReport. Raises IterationError when the implicit loop does not converge.
+        Returns the new state (not shifted: :meth:`after_step`) and a StepReport. Raises IterationError when the implicit loop does not converge.
         """
         n = self.scene.numerics
         relax = n.relaxation
         r_n, u_n, p_n = state.positions, state.velocity, state.pressure
+        mixer = (AndersonMixer(ANDERSON_DEPTH, relax.position)
+                 if self.implicit and n.acceleration == "anderson" else None)
         r_k, u_k, p_k = r_n, u_n, p_n
+        if self.implicit:  # (``geom``, at r^n, does not serve the first pass)
+            r_k, geom = self._predicted_positions(r_n, u_n, dt), None
         guess = p_n
         t_geom = 0.0
         gmres = 0
@@ -378,8 +387,7 @@ class Stepper:
         # the pressure systems have one row per particle (sph.pressure.assemble, full):
         # the preconditioner of one pass serves the next passes and steps
         reuse = self.preconditioner
-        mixer = (AndersonMixer(ANDERSON_DEPTH, relax.position)
-                 if self.implicit and n.acceleration == "anderson" else None)
+        new_step(reuse)
         t_loop = time.perf_counter()
         for k in range(1, max_passes + 1):
             t0 = time.perf_counter()
@@ -413,8 +421,6 @@ class Stepper:
                 f"(max|p(k+1) - p(k)| = {change:.3e} rho g H > tolerance {n.tolerance:g})")
         t_loop = time.perf_counter() - t_loop  # the passes with their mixing and convergence tests
         new = State(r_k, u_k, p_k, state.time + dt, state.step + 1)
-        if self.shift_in_step:  # numerics.shift_geometry = "pass": shifted with r^n's geometry
-            new = self._shifted(new, first, dt)
         t0 = time.perf_counter()
         geom_new = self.geometry(new.positions)
         div = geom_new.ops.divergence(new.velocity)
@@ -425,18 +431,10 @@ class Stepper:
                             {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0})
         return new, report
 
-    @property
-    def shifts_after_step(self):
-        """True when :meth:`shift` moves the particles (then the step's geometry does
-        not serve the next step); with numerics.shift_geometry = "pass" the step has
-        shifted them already."""
-        return self.shifts and not self.shift_in_step
-
     def shift(self, state, geom, dt):
         """Particle shifting after the step, with ``geom`` at state.positions; returns
-        the shifted state (a copy). The state itself where there is no shifting or
-        Stepper.step has shifted it (numerics.shift_geometry = "pass")."""
-        if not self.shifts_after_step:
+        the shifted state (a copy), or the state itself where there is no shifting."""
+        if not self.shifts:
             return state
         return self._shifted(state, geom, dt)
 
@@ -444,15 +442,13 @@ class Stepper:
         """(the state after the step's shift, the geometry the next step can start
         from): the step's own geometry, unless :meth:`shift` moved the particles
         after it was built (then None, and the next step builds one)."""
-        if self.shifts_after_step:
+        if self.shifts:
             return self._shifted(state, report.geometry, dt), None
         return state, report.geometry
 
     def _shifted(self, state, geom, dt):
         """The shift dr_i (sph.shifting), its Taylor corrections of u and p and the
-        wall margins, from ``geom``: the geometry at state.positions ("new") or at the
-        step's start ("pass": the directions, the free surface and the gradients one
-        step old, the O(dt) lag of an O(dt) correction)."""
+        wall margins, from ``geom``, the geometry at state.positions."""
         ph = self.scene.physics
         dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx, ph.shifting_surface)
         r = limit_to_walls(state.positions, state.positions + dr, self.walls, self.margin)

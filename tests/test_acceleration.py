@@ -68,3 +68,38 @@ def test_anderson_reaches_the_relaxations_fixed_point_in_fewer_passes():
     np.testing.assert_allclose(b.velocity, a.velocity, atol=1e-4 * u_scale)
     np.testing.assert_allclose(b.positions, a.positions, atol=1e-6 * 0.057)
     assert nb * 2 < na, (na, nb)
+
+
+def test_the_loop_started_at_the_forward_euler_positions_takes_fewer_passes_to_the_same_state():
+    """The implicit loop starts at r^n + dt u^n (Stepper._predicted_positions). Started
+    at r^n instead it reaches the same state (within the loop's tolerance) in more
+    passes: the collapsing square column, 20 steps at the default tolerance."""
+    from pathlib import Path
+
+    from sph.particles import scene_particles
+    from sph.scene import load_scene
+    from sph.stepping import State, Stepper
+
+    scene = load_scene(Path(__file__).resolve().parents[1] / "cases" / "martin_moyce_square.toml",
+                       overrides=["numerics.dx=0.0057"])
+    out = {}
+    for start in ("predicted", "old positions"):
+        ps = scene_particles(scene)
+        st = Stepper(scene, ps)
+        if start == "old positions":
+            st._predicted_positions = lambda r_n, u_n, dt: r_n
+        s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
+        passes = 0
+        for _ in range(20):
+            s, rep = st.step(s, 2e-3)
+            passes += rep.iterations
+        out[start] = (s, passes)
+    (a, na), (b, nb) = out["predicted"], out["old positions"]
+    assert na <= 0.8 * nb, (na, nb)
+    fluid = st.fluid
+    u_scale = np.abs(b.velocity[fluid]).max()
+    assert np.abs(a.velocity[fluid] - b.velocity[fluid]).max() < 0.02 * u_scale
+    # the fluid's pressure (a wall particle may change between contact-line and gradient
+    # row with the first pass's classification)
+    dp = np.abs(a.pressure - b.pressure)[fluid] / scene.pressure_scale
+    assert dp.max() < 20 * scene.numerics.tolerance, dp.max()

@@ -44,11 +44,9 @@ def test_measure_splits_the_implicit_loop_from_the_rest_of_the_step():
     bench = load_solver_benchmark()
     from sph.scene import load_scene
 
-    for shift in ("new", "pass"):  # "pass": the step before's closing geometry serves the loop, and counts in it
-        scene = load_scene(ROOT / "cases" / "martin_moyce_square.toml",
-                           overrides=["numerics.dx=0.0057", f"numerics.shift_geometry={shift}"])
-        r = bench.measure(scene, steps=3, warmup=2)
-        assert 0.0 < r["loop_us_per_particle_iteration"] < r["us_per_particle_iteration"]
+    scene = load_scene(ROOT / "cases" / "martin_moyce_square.toml", overrides=["numerics.dx=0.0057"])
+    r = bench.measure(scene, steps=3, warmup=2)
+    assert 0.0 < r["loop_us_per_particle_iteration"] < r["us_per_particle_iteration"]
 
     from sph.particles import scene_particles
     from sph.stepping import State, Stepper

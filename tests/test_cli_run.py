@@ -283,16 +283,6 @@ def test_a_resume_with_other_settings_warns_and_names_them(tmp_path, capsys):
         assert main(["run", SCENE, "--out", str(out), *args, "--steps", "1", "--resume"]) == 0
 
 
-def test_a_run_shifted_with_the_pass_geometry_resumes_bit_identically(tmp_path):
-    # numerics.shift_geometry = "pass": the step's geometry is carried into the next
-    # step; a resumed run builds it afresh from the checkpoint's positions
-    args = [*COARSE, "--set", "numerics.end_time=0.03", "--set", "output.interval=0.01",
-            "--set", "numerics.shift_geometry=pass", "--quiet"]
-    whole, split = _split_run_repeats_whole_run(SCENE, args, 20, tmp_path)
-    for name in ("probes.csv", "diagnostics.csv"):
-        assert (whole / name).read_text() == (split / name).read_text(), name
-
-
 def test_a_closed_tank_resumes_bit_identically(tmp_path):
     # the cavity's pinned-pressure correction carries a response from step to step
     # and the kept preconditioner from its first step: both come back from the checkpoint
