@@ -44,6 +44,8 @@ class AndersonMixer:
         step = x + self.beta * f
         if self.dx:
             dF = np.column_stack(self.df)
-            gamma, *_ = np.linalg.lstsq(dF, f, rcond=None)
+            # the least-squares gamma from its normal equations (m x m, m <= depth): the
+            # same minimiser, at a fraction of the cost of factoring dF itself
+            gamma, *_ = np.linalg.lstsq(dF.T @ dF, dF.T @ f, rcond=None)
             step = step - (np.column_stack(self.dx) + self.beta * dF) @ gamma
         return step

@@ -194,7 +194,9 @@ def _row_changes(indptr0, indices0, data0, indptr, indices, data, blocks=1):
     duplicate entries summed), the sums over A's columns in its order, then over
     A0's columns not in A. A row with A0's columns in the same order, no column
     twice (the assembly's rows: :func:`_ordered`) is two streams; any other row goes
-    through a scatter row (one per block of rows; ``blocks``: the threads)."""
+    through a scatter row (one per block of rows; ``blocks``: the threads). The sums
+    are kept in scalars: accumulated into the output arrays they are a store and a
+    load per entry, as the compiler cannot tell those arrays from the scatter row."""
     n = indptr.shape[0] - 1
     change = np.zeros(n)
     size = np.zeros(n)
@@ -208,26 +210,38 @@ def _row_changes(indptr0, indices0, data0, indptr, indices, data, blocks=1):
                 if not same:
                     break
                 same = indices[a + q] == indices0[a0 + q]
+            s = 0.0
+            c = 0.0
             if same and _ordered(indptr, indices, i):
                 for k in range(b - a):
-                    size[i] += data[a + k] ** 2
-                    change[i] += (data[a + k] - data0[a0 + k]) ** 2
-                continue
-            for k in range(a, b):
-                work[indices[k]] += data[k]
-            for k in range(a, b):
-                size[i] += work[indices[k]] ** 2
-                work[indices[k]] = 0.0
-            for k in range(a, b):
-                work[indices[k]] += data[k]
-            for k in range(a0, b0):
-                work[indices0[k]] -= data0[k]
-            for k in range(a, b):
-                change[i] += work[indices[k]] ** 2
-                work[indices[k]] = 0.0
-            for k in range(a0, b0):
-                change[i] += work[indices0[k]] ** 2
-                work[indices0[k]] = 0.0
+                    v = data[a + k]
+                    d = v - data0[a0 + k]
+                    s += v * v
+                    c += d * d
+            else:
+                for k in range(a, b):  # A's row, duplicates summed
+                    work[indices[k]] += data[k]
+                for k in range(a, b):  # (a column counted once: zeroed after it is read)
+                    j = indices[k]
+                    v = work[j]
+                    s += v * v
+                    work[j] = 0.0
+                for k in range(a, b):  # A - A0 on the union of their columns
+                    work[indices[k]] += data[k]
+                for k in range(a0, b0):
+                    work[indices0[k]] -= data0[k]
+                for k in range(a, b):
+                    j = indices[k]
+                    v = work[j]
+                    c += v * v
+                    work[j] = 0.0
+                for k in range(a0, b0):
+                    j = indices0[k]
+                    v = work[j]
+                    c += v * v
+                    work[j] = 0.0
+            size[i] = s
+            change[i] = c
     return change, size
 
 
