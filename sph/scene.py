@@ -47,7 +47,7 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # than this x rho g H between passes
     max_iterations = 50                 # integer >= 1: passes of the implicit loop
     acceleration = "anderson"           # implicit loop: "anderson" (Anderson mixing of r and u,
-                                        # depth 3, damped by relaxation.position; about 4 passes)
+                                        # depth 3, damped by relaxation.position; about 3 passes)
                                         # | "none" (the paper's constant under-relaxation)
     relaxation = { pressure = 0.3, velocity = 0.4, position = 0.4 }  # each in (0, 1]
     startup_length = <absent>           # > 0: L of the start-up speed sqrt(2 g L) that bounds
