@@ -90,8 +90,8 @@ Scene file layout and defaults (``required`` keys have no default)::
     smagorinsky = 0.10                  # C_s >= 0 (SPS)
     blending = 0.08                     # C_v > 0 (SPS)
     shifting = 0.08 implicit / 0.10 explicit  # beta in [0, 0.5] of the particle shift
-    shifting_surface = "inward"         # the shift at free-surface particles: "inward" (its
-                                        # outward normal part removed) | "tangential" | "full" | "off"
+    shifting_surface = "tangential"     # the shift at free-surface particles: "tangential" |
+                                        # "full" | "off"
     wall_guard = true                   # no fluid particle comes closer than dx/2 to a wall
     [surface]                           # free-surface detection (criteria a-d), all > 0
     kernel_sum = 0.80                   # (a) kernel sum below this
@@ -213,7 +213,7 @@ PRECONDITIONERS = ("ilu", "lu", "amg", "jacobi", "direct")
 WALL_CONDITIONS = ("momentum", "gravity")
 SURFACE_CONDITIONS = ("extrapolated", "dirichlet")
 TURBULENCE_MODELS = ("none", "sps")
-SHIFTING_SURFACE_MODES = ("inward", "tangential", "full", "off")
+SHIFTING_SURFACE_MODES = ("tangential", "full", "off")
 WALL_MODES = ("free-slip", "no-slip")
 ACCELERATIONS = ("none", "anderson")
 VISCOUS_STEPS = ("explicit", "implicit", "implicit-pressure")
@@ -362,7 +362,7 @@ class Physics:
     shifting: float = DEFAULT_SHIFTING["implicit"]
     smagorinsky: float = 0.10
     blending: float = 0.08
-    shifting_surface: str = "inward"
+    shifting_surface: str = "tangential"
     wall_guard: bool = True
     walls: str = "free-slip"
 
@@ -831,7 +831,7 @@ def _parse_physics(t: _Table, scheme: str, free_slip: bool) -> Physics:
         shifting=t.number("shifting", DEFAULT_SHIFTING[scheme], lo=0.0, hi=0.5),
         smagorinsky=t.number("smagorinsky", 0.10, lo=0.0),
         blending=t.number("blending", 0.08, lo=0.0, lo_open=True),
-        shifting_surface=t.choice("shifting_surface", SHIFTING_SURFACE_MODES, "inward"),
+        shifting_surface=t.choice("shifting_surface", SHIFTING_SURFACE_MODES, "tangential"),
         wall_guard=t.boolean("wall_guard", True),
         walls=t.choice("walls", WALL_MODES, "free-slip" if free_slip else "no-slip"),
     )

@@ -257,7 +257,7 @@ def test_minimal_scene_defaults():
     assert n.neighbour_skin == 0.5 and n.solver_tolerance == pytest.approx(1e-6)
     p = s.physics
     assert (p.artificial_viscosity, p.turbulence, p.shifting) == (0.2, "none", 0.08)
-    assert (p.smagorinsky, p.blending, p.shifting_surface, p.wall_guard) == (0.10, 0.08, "inward", True)
+    assert (p.smagorinsky, p.blending, p.shifting_surface, p.wall_guard) == (0.10, 0.08, "tangential", True)
     assert (s.surface.kernel_sum, s.surface.lopsided, s.surface.b2_norm, s.surface.b1_det) == (0.80, 0.25, 14.0, 1e-6)
     assert s.output.interval == pytest.approx(0.5 / 100)
     assert (s.output.checkpoint_steps, s.output.checkpoint_seconds, s.output.frames) == (500, 600.0, ())
@@ -508,7 +508,7 @@ REJECTED = [
     ("weight", ["numerics.weight=FM11"], "numerics.weight", "'paper', 'fm11'"),
     ("kernel", ["numerics.kernel=cubic"], "numerics.kernel", "'quadratic', 'wendland'"),
     ("turbulence", ["physics.turbulence=les"], "physics.turbulence", "'none', 'sps'"),
-    ("shifting-surface", ["physics.shifting_surface=normal"], "physics.shifting_surface", "'inward', 'tangential', 'full', 'off'"),
+    ("shifting-surface", ["physics.shifting_surface=normal"], "physics.shifting_surface", "'tangential', 'full', 'off'"),
     # name
     ("name-empty", ['name=""'], "name", "non-empty"),
     ("name-slash", ['name="a/b"'], "name", "path"),
@@ -786,7 +786,7 @@ _KEY_NAMES = sorted({
     "checkpoint_seconds", "frames", "type", "wall", "range",
 })
 _WORDS = ["implicit", "explicit", "consistent", "standard", "paper", "fm11", "quadratic",
-          "wendland", "none", "sps", "inward", "tangential", "full", "off", "front", "height",
+          "wendland", "none", "sps", "tangential", "full", "off", "front", "height",
           "pressure", "wall_pressure", "divergence", "left", "right", "bottom", "time", ""]
 
 keys = st.sampled_from(_KEY_NAMES) | st.text(max_size=8)
