@@ -90,8 +90,6 @@ Scene file layout and defaults (``required`` keys have no default)::
     smagorinsky = 0.10                  # C_s >= 0 (SPS)
     blending = 0.08                     # C_v > 0 (SPS)
     shifting = 0.08 implicit / 0.10 explicit  # beta in [0, 0.5] of the particle shift
-    shifting_surface = "tangential"     # the shift at free-surface particles: "tangential" |
-                                        # "full" | "off"
     wall_guard = true                   # no fluid particle comes closer than dx/2 to a wall
     [surface]                           # free-surface detection (criteria a-d), all > 0
     kernel_sum = 0.80                   # (a) kernel sum below this
@@ -169,7 +167,6 @@ __all__ = [
     "WEIGHTS",
     "KERNELS",
     "TURBULENCE_MODELS",
-    "SHIFTING_SURFACE_MODES",
     "WALL_MODES",
     "PROBE_TYPES",
     "WALLS",
@@ -213,7 +210,6 @@ PRECONDITIONERS = ("ilu", "lu", "amg", "jacobi", "direct")
 WALL_CONDITIONS = ("momentum", "gravity")
 SURFACE_CONDITIONS = ("extrapolated", "dirichlet")
 TURBULENCE_MODELS = ("none", "sps")
-SHIFTING_SURFACE_MODES = ("tangential", "full", "off")
 WALL_MODES = ("free-slip", "no-slip")
 ACCELERATIONS = ("none", "anderson")
 VISCOUS_STEPS = ("explicit", "implicit", "implicit-pressure")
@@ -265,7 +261,7 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
                  "viscous_step", "neighbour_skin", "solver_tolerance", "correct_changed_rows"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
-                "blending", "shifting_surface", "wall_guard", "walls"),
+                "blending", "wall_guard", "walls"),
     "surface": ("kernel_sum", "lopsided", "b2_norm", "b1_det", "condition", "distance",
                 "contact_fraction", "free_surface"),
     "output": ("interval", "checkpoint_steps", "checkpoint_seconds", "frames"),
@@ -362,7 +358,6 @@ class Physics:
     shifting: float = DEFAULT_SHIFTING["implicit"]
     smagorinsky: float = 0.10
     blending: float = 0.08
-    shifting_surface: str = "tangential"
     wall_guard: bool = True
     walls: str = "free-slip"
 
@@ -831,7 +826,6 @@ def _parse_physics(t: _Table, scheme: str, free_slip: bool) -> Physics:
         shifting=t.number("shifting", DEFAULT_SHIFTING[scheme], lo=0.0, hi=0.5),
         smagorinsky=t.number("smagorinsky", 0.10, lo=0.0),
         blending=t.number("blending", 0.08, lo=0.0, lo_open=True),
-        shifting_surface=t.choice("shifting_surface", SHIFTING_SURFACE_MODES, "tangential"),
         wall_guard=t.boolean("wall_guard", True),
         walls=t.choice("walls", WALL_MODES, "free-slip" if free_slip else "no-slip"),
     )

@@ -4,9 +4,9 @@
     dr_i   = beta dt |u_i| R_i
     u_i   += dr_i . G_i(u),   p_i += dr_i . G_i(p)
 
-At free-surface particles the surface-normal part of dr_i is removed
-("tangential"), or the whole shift ("off"), or kept ("full"). A shift never
-takes a particle closer to a wall than the wall margin (or than it already is).
+At free-surface particles the surface-normal part of dr_i is removed: the shift
+is tangential there. A shift never takes a particle closer to a wall than the wall
+margin (or than it already is).
 
 The Taylor-corrected value is held within the range of the particle's own and
 its neighbours' values (a min-max limiter): the correction interpolates the field
@@ -53,16 +53,13 @@ def _shift_directions(offsets, r, e, movable):
     return out
 
 
-def shift_vectors(geom, velocity, fluid, dt, beta, dx, surface_mode="tangential"):
-    """dr_i for every particle (zero for walls)."""
+def shift_vectors(geom, velocity, fluid, dt, beta, dx):
+    """dr_i for every particle (zero for walls; tangential at free-surface particles)."""
     R = _shift_directions(geom.nb.offsets, geom.nb.r, geom.nb.e, fluid)
     dr = beta * dt * lengths(velocity)[:, None] * R
     fs = geom.free_surface
-    if surface_mode == "tangential":
-        n = geom.surface_normal[fs]
-        dr[fs] -= np.einsum("ij,ij->i", dr[fs], n)[:, None] * n
-    elif surface_mode == "off":
-        dr[fs] = 0.0
+    n = geom.surface_normal[fs]
+    dr[fs] -= np.einsum("ij,ij->i", dr[fs], n)[:, None] * n
     return cap_shift(dr, dx)
 
 

@@ -450,7 +450,7 @@ class Stepper:
         """The shift dr_i (sph.shifting), its Taylor corrections of u and p and the
         wall margins, from ``geom``, the geometry at state.positions."""
         ph = self.scene.physics
-        dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx, ph.shifting_surface)
+        dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx)
         r = limit_to_walls(state.positions, state.positions + dr, self.walls, self.margin)
         dr = r - state.positions
         up = taylor_correct(geom, np.column_stack([state.velocity, state.pressure]), dr)  # one sweep

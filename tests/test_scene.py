@@ -114,7 +114,6 @@ turbulence = "sps"
 shifting = 0.05
 smagorinsky = 0.12
 blending = 0.09
-shifting_surface = "full"
 wall_guard = false
 [surface]
 kernel_sum = 0.7
@@ -222,7 +221,7 @@ def test_full_scene_every_field():
     assert (n.startup_length, n.max_dt, n.min_dt, n.threads) == (0.3, 1.0e-3, 1.0e-7, 2)
     p = s.physics
     assert (p.artificial_viscosity, p.turbulence, p.shifting) == (0.1, "sps", 0.05)
-    assert (p.smagorinsky, p.blending, p.shifting_surface, p.wall_guard) == (0.12, 0.09, "full", False)
+    assert (p.smagorinsky, p.blending, p.wall_guard) == (0.12, 0.09, False)
     assert (s.surface.kernel_sum, s.surface.lopsided, s.surface.b2_norm, s.surface.b1_det) == (0.7, 0.3, 12.0, 1.0e-5)
     o = s.output
     assert (o.interval, o.checkpoint_steps, o.checkpoint_seconds) == (0.01, 100, 60.0)
@@ -257,7 +256,7 @@ def test_minimal_scene_defaults():
     assert n.neighbour_skin == 0.5 and n.solver_tolerance == pytest.approx(1e-6)
     p = s.physics
     assert (p.artificial_viscosity, p.turbulence, p.shifting) == (0.2, "none", 0.08)
-    assert (p.smagorinsky, p.blending, p.shifting_surface, p.wall_guard) == (0.10, 0.08, "tangential", True)
+    assert (p.smagorinsky, p.blending, p.wall_guard) == (0.10, 0.08, True)
     assert (s.surface.kernel_sum, s.surface.lopsided, s.surface.b2_norm, s.surface.b1_det) == (0.80, 0.25, 14.0, 1e-6)
     assert s.output.interval == pytest.approx(0.5 / 100)
     assert (s.output.checkpoint_steps, s.output.checkpoint_seconds, s.output.frames) == (500, 600.0, ())
@@ -508,7 +507,6 @@ REJECTED = [
     ("weight", ["numerics.weight=FM11"], "numerics.weight", "'paper', 'fm11'"),
     ("kernel", ["numerics.kernel=cubic"], "numerics.kernel", "'quadratic', 'wendland'"),
     ("turbulence", ["physics.turbulence=les"], "physics.turbulence", "'none', 'sps'"),
-    ("shifting-surface", ["physics.shifting_surface=normal"], "physics.shifting_surface", "'tangential', 'full', 'off'"),
     # name
     ("name-empty", ['name=""'], "name", "non-empty"),
     ("name-slash", ['name="a/b"'], "name", "path"),
@@ -781,12 +779,12 @@ _KEY_NAMES = sorted({
     "weight", "kernel", "courant", "end_time", "tolerance", "max_iterations",
     "relaxation", "pressure", "velocity", "position", "startup_length", "max_dt",
     "min_dt", "threads", "neighbour_skin", "solver_tolerance", "artificial_viscosity", "turbulence", "shifting",
-    "smagorinsky", "blending", "shifting_surface", "wall_guard", "kernel_sum",
+    "smagorinsky", "blending", "wall_guard", "kernel_sum",
     "lopsided", "b2_norm", "b1_det", "interval", "checkpoint_steps",
     "checkpoint_seconds", "frames", "type", "wall", "range",
 })
 _WORDS = ["implicit", "explicit", "consistent", "standard", "paper", "fm11", "quadratic",
-          "wendland", "none", "sps", "tangential", "full", "off", "front", "height",
+          "wendland", "none", "sps", "front", "height",
           "pressure", "wall_pressure", "divergence", "left", "right", "bottom", "time", ""]
 
 keys = st.sampled_from(_KEY_NAMES) | st.text(max_size=8)
