@@ -112,7 +112,7 @@ def capture(args):
     def recording(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, reuse=None,
                   correct_changed_rows=True):
         A = A.tocsr()
-        # a solve without the kept factor's correction opens a time step (sph.pressure.new_step)
+        # a solve without a kept correction opens a time step (sph.pressure.new_step)
         opens = reuse is None or reuse.get("corrected") is None
         systems.append((A.indptr.copy(), A.indices.copy(), A.data.copy(), np.array(b),
                         None if x0 is None else np.array(x0), rtol, preconditioner, opens))

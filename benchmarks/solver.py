@@ -23,9 +23,9 @@ is rebuilt now and then (the builds column): a build in the window costs the sol
 column several times its application cost. Still water converges in one iteration a
 step, so the total is a whole step's cost; "of which the loop" is the implicit loop
 alone (its geometries and passes, StepReport.seconds, with the geometry a step is
-handed where no shift came between): the iterations themselves. The rest of a step comes once a step whatever its iterations:
-the closing geometry at r^{n+1} (the divergence, and the shift's geometry), the shift
-and the time step.
+handed where no shift came between): the iterations themselves. The rest of a step
+comes once a step whatever its iterations: the closing geometry at r^{n+1} (the
+divergence, and the shift's geometry), the shift and the time step.
 
 Table 3 (--compare): settings side by side, each from the same developed state,
 alternating, medians: how one change was measured (docs/performance.md).

@@ -359,8 +359,8 @@ def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, re
     ``correct_changed_rows`` corrected on the rows that changed most since
     (:func:`changed_rows`, :func:`corrected`: a function of the two matrices, so a
     resumed run repeats itself). The correction is built at the first solve after
-    :func:`new_step` (the stepper calls it once per time step) or after a rebuild,
-    and serves the solves that follow it. A kept factor
+    :func:`new_step` (the stepper calls it once per time step) or after the factor
+    changes, and serves the solves that follow it. A kept factor
     costs more applications per solve than a fresh one; it is rebuilt before the
     next solve once those extra applications add up to REBUILD_APPLICATIONS (about
     what a rebuild costs: the rent-or-buy rule, never more than twice the best
@@ -387,10 +387,11 @@ def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, re
             t1 = time.perf_counter()
             fresh = reuse["fresh_iterations"]
             M = reuse["M"]
-            if correct_changed_rows:  # one correction serves until new_step(reuse)
-                if reuse.get("corrected") is None:
-                    reuse["corrected"] = corrected(M, A, changed_rows(reuse["matrix"], A))
-                M = reuse["corrected"]
+            if correct_changed_rows:  # one correction of this factor serves until new_step(reuse)
+                kept = reuse.get("corrected")
+                if kept is None or kept[0] is not M:
+                    kept = reuse["corrected"] = (M, corrected(M, A, changed_rows(reuse["matrix"], A)))
+                M = kept[1]
             x, iterations, residual = _krylov(A, b, x0, M, rtol, fresh + REBUILD_APPLICATIONS)
             if not residual <= accept:
                 x = None
@@ -408,7 +409,7 @@ def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, re
             iterations += fresh
             if reuse is not None:
                 reuse.update(shape=A.shape, kind=preconditioner, M=M, matrix=A, fresh_iterations=max(fresh, 2),
-                             stale=False, excess=0, builds=reuse.get("builds", 0) + 1, corrected=None)
+                             stale=False, excess=0, builds=reuse.get("builds", 0) + 1)
     t2 = time.perf_counter()
     residual = float(residual) / norm_b
     info = SolveInfo(iterations, residual, 0.0, t1 - t0, t2 - t1, A.shape[0], preconditioner)

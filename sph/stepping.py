@@ -368,13 +368,12 @@ class Stepper:
     def step(self, state, dt, geom=None):
         """Advance ``state`` by dt; ``geom`` is the geometry at state.positions if known.
 
-        Returns the new state (not shifted: :meth:`after_step`) and a StepReport. Raises IterationError when the implicit loop does not converge.
+        Returns the new state (not shifted: :meth:`after_step`) and a StepReport.
+        Raises IterationError when the implicit loop does not converge.
         """
         n = self.scene.numerics
         relax = n.relaxation
         r_n, u_n, p_n = state.positions, state.velocity, state.pressure
-        mixer = (AndersonMixer(ANDERSON_DEPTH, relax.position)
-                 if self.implicit and n.acceleration == "anderson" else None)
         r_k, u_k, p_k = r_n, u_n, p_n
         if self.implicit:  # (``geom``, at r^n, does not serve the first pass)
             r_k, geom = self._predicted_positions(r_n, u_n, dt), None
@@ -388,6 +387,8 @@ class Stepper:
         # the preconditioner of one pass serves the next passes and steps
         reuse = self.preconditioner
         new_step(reuse)
+        mixer = (AndersonMixer(ANDERSON_DEPTH, relax.position)
+                 if self.implicit and n.acceleration == "anderson" else None)
         t_loop = time.perf_counter()
         for k in range(1, max_passes + 1):
             t0 = time.perf_counter()

@@ -1,4 +1,6 @@
-"""Anderson mixing of the implicit loop (sph/acceleration.py)."""
+"""Anderson mixing of the implicit loop (sph/acceleration.py) and where the loop starts."""
+from pathlib import Path
+
 import numpy as np
 
 from sph.acceleration import AndersonMixer
@@ -41,29 +43,35 @@ def test_anderson_solves_a_nonlinear_fixed_point():
     assert abs(x[0] - 0.7390851332151607) < 1e-9 and k < 12
 
 
-def test_anderson_reaches_the_relaxations_fixed_point_in_fewer_passes():
-    """The implicit step with numerics.acceleration = "anderson" converges to the
-    state the paper's relaxation converges to (tight tolerance), in fewer passes."""
-    from pathlib import Path
+SQUARE = Path(__file__).resolve().parents[1] / "cases" / "martin_moyce_square.toml"
 
+
+def _collapse(overrides, steps, start=None):
+    """(state, passes summed) after ``steps`` implicit steps of 2 ms of the square
+    column at dx = a/10; ``start`` replaces Stepper._predicted_positions."""
     from sph.particles import scene_particles
     from sph.scene import load_scene
     from sph.stepping import State, Stepper
 
-    scene_file = Path(__file__).resolve().parents[1] / "cases" / "martin_moyce_square.toml"
-    out = {}
-    for acc in ("none", "anderson"):
-        scene = load_scene(scene_file, overrides=["numerics.dx=0.0057", "numerics.tolerance=1e-7",
-                                                  "numerics.max_iterations=200", f"numerics.acceleration={acc}"])
-        ps = scene_particles(scene)
-        st = Stepper(scene, ps)
-        s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
-        passes = 0
-        for _ in range(15):
-            s, rep = st.step(s, 2e-3)
-            passes += rep.iterations
-        out[acc] = (s, passes)
-    (a, na), (b, nb) = out["none"], out["anderson"]
+    scene = load_scene(SQUARE, overrides=["numerics.dx=0.0057", *overrides])
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    if start is not None:
+        st._predicted_positions = start
+    s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
+    passes = 0
+    for _ in range(steps):
+        s, rep = st.step(s, 2e-3)
+        passes += rep.iterations
+    return s, passes, st, scene
+
+
+def test_anderson_reaches_the_relaxations_fixed_point_in_fewer_passes():
+    """The implicit step with numerics.acceleration = "anderson" converges to the
+    state the paper's relaxation converges to (tight tolerance), in fewer passes."""
+    tight = ["numerics.tolerance=1e-7", "numerics.max_iterations=200"]
+    a, na, *_ = _collapse([*tight, "numerics.acceleration=none"], 15)
+    b, nb, *_ = _collapse([*tight, "numerics.acceleration=anderson"], 15)
     u_scale = np.abs(a.velocity).max()
     np.testing.assert_allclose(b.velocity, a.velocity, atol=1e-4 * u_scale)
     np.testing.assert_allclose(b.positions, a.positions, atol=1e-6 * 0.057)
@@ -74,27 +82,8 @@ def test_the_loop_started_at_the_forward_euler_positions_takes_fewer_passes_to_t
     """The implicit loop starts at r^n + dt u^n (Stepper._predicted_positions). Started
     at r^n instead it reaches the same state (within the loop's tolerance) in more
     passes: the collapsing square column, 20 steps at the default tolerance."""
-    from pathlib import Path
-
-    from sph.particles import scene_particles
-    from sph.scene import load_scene
-    from sph.stepping import State, Stepper
-
-    scene = load_scene(Path(__file__).resolve().parents[1] / "cases" / "martin_moyce_square.toml",
-                       overrides=["numerics.dx=0.0057"])
-    out = {}
-    for start in ("predicted", "old positions"):
-        ps = scene_particles(scene)
-        st = Stepper(scene, ps)
-        if start == "old positions":
-            st._predicted_positions = lambda r_n, u_n, dt: r_n
-        s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
-        passes = 0
-        for _ in range(20):
-            s, rep = st.step(s, 2e-3)
-            passes += rep.iterations
-        out[start] = (s, passes)
-    (a, na), (b, nb) = out["predicted"], out["old positions"]
+    a, na, st, scene = _collapse([], 20)
+    b, nb, *_ = _collapse([], 20, start=lambda r_n, u_n, dt: r_n)
     assert na <= 0.8 * nb, (na, nb)
     fluid = st.fluid
     u_scale = np.abs(b.velocity[fluid]).max()

@@ -12,7 +12,9 @@ from sph.particles import FLUID, WALL, build_particles
 from sph.pressure import (
     PressureSolveError,
     _krylov,
+    _preconditioner,
     assemble,
+    new_step,
     pressure_rhs,
     solve_pressure,
     solve_system,
@@ -262,6 +264,37 @@ def test_a_preconditioner_kept_from_an_earlier_geometry_still_solves_to_toleranc
         x, info = solve_system(A, b, preconditioner=kind, reuse=reuse, correct_changed_rows=correct)
         assert info.residual <= 1e-8 and reuse["builds"] in ((1, 2) if correct else (2,)), (correct, reuse["builds"])
         np.testing.assert_allclose(x, x_direct, atol=1e-6 * np.abs(x_direct).max())
+
+
+def test_the_solves_of_a_step_share_one_changed_row_correction():
+    """sph.pressure.new_step: the kept factor's correction is built at the first solve
+    after it and serves the next ones (the passes of a time step); after new_step, or
+    for another factor, the next solve builds its own."""
+    ps, geom, _, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025)
+    reuse = {}
+    solve_pressure(geom, ps.kind, ps.normals, _column_rhs(ps, geom), reuse=reuse)  # builds the factor
+    rng = np.random.default_rng(4)
+    params = GeometryParams(h=2.5 * 0.025, h_over_dx=2.5)
+
+    def moved_system(scale):
+        r = ps.positions + np.where(ps.kind[:, None] == FLUID, scale * 0.025 * rng.standard_normal((ps.n, 2)), 0.0)
+        g = build_geometry(r, ps.kind, ps.volumes, ps.normals, params)
+        return assemble(g, ps.kind, ps.normals, _column_rhs(ps, g), full=True)[:2]
+
+    (A1, b1), (A2, b2) = moved_system(0.05), moved_system(0.05)
+    new_step(reuse)
+    solve_system(A1, b1, rtol=1e-8, reuse=reuse)
+    first = reuse["corrected"]
+    x2, info = solve_system(A2, b2, rtol=1e-8, reuse=reuse)
+    assert reuse["corrected"] is first and reuse["builds"] == 1  # shared, and it still solves
+    assert info.residual <= 1e-7
+    np.testing.assert_allclose(x2, spla.spsolve(A2.tocsc(), b2), atol=1e-6 * np.abs(x2).max())
+    new_step(reuse)
+    solve_system(A2, b2, rtol=1e-8, reuse=reuse)
+    assert reuse["corrected"] is not first and reuse["corrected"][0] is reuse["M"]
+    reuse["M"] = _preconditioner(A2, "lu")  # another factor: its own correction
+    solve_system(A2, b2, rtol=1e-8, reuse=reuse)
+    assert reuse["corrected"][0] is reuse["M"]
 
 
 def test_krylov_falls_back_to_gmres_where_bicgstab_breaks_down():
