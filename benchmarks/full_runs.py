@@ -6,8 +6,7 @@ errors against the experiment (the speed/accuracy trade of issue 8 in one table)
                                    [--workers 1] [--out runs/full_runs]
 
 Each configuration is one `sph run` in its own process (numba threads as the solver
-chooses them: one below 20,000 particles unless numerics.threads says otherwise;
-with --workers above 1 one thread unless a configuration sets numerics.threads, and
+chooses them, sph.threads, unless numerics.threads says otherwise; with --workers above 1 one thread unless a configuration sets numerics.threads, and
 a batch whose threads at once would exceed the cores is refused: two Zhou runs
 with two threads each on two cores took 10 times as long, docs/performance.md),
 timed from outside: wall-clock, and the CPU
@@ -32,7 +31,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from sph.scene import SceneError, load_scene
-from sph.stepping import threads_per_run
+from sph.threads import threads_per_run
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_RESOLUTION = ["numerics.dx=0.0118"]
@@ -51,7 +50,7 @@ def parse_config(text):
 
 def pinned_threads(scene, sets, workers, cores=None):
     """The settings of one configuration run ``workers`` at once: numerics.threads as
-    sph.stepping.threads_per_run gives it (1 unless they set it; ValueError for more
+    sph.threads.threads_per_run gives it (1 unless they set it; ValueError for more
     threads at once than cores). The scene is read with the settings, so a bad one
     stops the batch before any run (SceneError)."""
     if workers <= 1:

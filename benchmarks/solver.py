@@ -17,7 +17,8 @@ microseconds per particle and iteration (of the whole step, and of its implicit 
 alone: see Table 2) and the wall-clock per simulated second.
 
 Table 2 (--scaling): a still tank of N particles (hydrostatic_tank.toml widened),
---steps implicit steps (default 5 here) after two, the cost per particle and
+--steps implicit steps (default 5 here) after two, on every core (numerics.threads
+set: the default's measured turns on one thread would fill so short a window), the cost per particle and
 iteration of each phase: how the cost grows from 10^4 to 10^6 particles. A kept factor
 is rebuilt now and then (the builds column): a build in the window costs the solve
 column several times its application cost. Still water converges in one iteration a
@@ -57,11 +58,12 @@ except ImportError:  # an older tree under --versions
 for _name in BLAS_THREADS:  # as `sph run` does (sph/cli.py): before numpy is imported
     os.environ.setdefault(_name, "1")
 
+import numba
 import numpy as np
 
 from sph.particles import scene_particles
 from sph.scene import load_scene
-from sph.stepping import State, Stepper, configure_threads
+from sph.stepping import State, Stepper
 
 ROOT = Path(__file__).resolve().parents[1]
 PHASES = {  # phase: the functions that do it ("module:owner.function"), looked up when timed
@@ -147,7 +149,6 @@ def advance(st, s, steps, loop=None):
 def measure(scene, steps, warmup=100):
     ps = scene_particles(scene)
     st = Stepper(scene, ps)
-    threads = configure_threads(ps.n, scene.numerics.threads)
     s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
     s, _, _ = advance(st, s, max(warmup, 2))
     builds = st.preconditioner.get("builds", 0)
@@ -164,7 +165,7 @@ def measure(scene, steps, warmup=100):
             # the implicit loop alone (its geometries and passes: the iterations themselves);
             # the rest of a step is its closing geometry at r^{n+1}, the shift and the time step
             "loop_us_per_particle_iteration": 1e6 * sum(loop) / its / ps.n if loop else float("nan"),
-            "wall_per_sim_s": wall / sim, "threads": threads, "t_start": s.time - sim,
+            "wall_per_sim_s": wall / sim, "threads": st.threads, "t_start": s.time - sim,
             "builds_per_step": builds / steps}
 
 
@@ -202,7 +203,7 @@ def scaling(sizes, sets, steps=5):
         length = max(n / 40, 4) * dx  # 40 rows of fluid
         scene = load_scene(ROOT / "cases" / "hydrostatic_tank.toml", overrides=[
             f"tank.length={length}", f"water=[{{x = [0.0, {length}], y = [0.0, {height}]}}]",
-            f"numerics.dx={dx}", "probes=[]", *sets])
+            f"numerics.dx={dx}", "probes=[]", f"numerics.threads={numba.config.NUMBA_NUM_THREADS}", *sets])
         r = measure(scene, steps, warmup=2)
         per_p = {k: 1e3 * v / r["all"] for k, v in r["ms_per_iteration"].items()}
         print(f"| {r['all']:.3g} | {r['iterations']:.1f} | " + " | ".join(f"{per_p[k]:.2f}" for k in (*PHASES, "rest"))

@@ -54,8 +54,8 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # dt while the flow is slower; absent: the water height
     max_dt = <absent>                   # > 0; absent: no cap
     min_dt = 1.0e-8                     # > 0, <= max_dt: a run whose dt falls below stops
-    threads = 0                         # integer >= 0: numba threads; 0: one thread below
-                                        # 20,000 particles, every core above
+    threads = 0                         # integer >= 0: numba threads; 0: the faster of one thread
+                                        # and every core, as the run measures it
     neighbour_skin = <by scheme>        # [0, 5] dx: Verlet-list skin (the same lists at any
                                         # value); absent: 0.5 implicit, 1.0 explicit
     solver_tolerance = <by scheme>      # (0, 1e-3]: relative residual of every pressure solve;

@@ -39,7 +39,7 @@ from .stepping import IterationError, State, Stepper
 from .vectors import lengths
 
 DIAGNOSTICS = ("dt", "iterations", "gmres_iterations", "pressure_change",
-               "div_interior", "div_near_wall", "div_near_surface", "div_all")
+               "div_interior", "div_near_wall", "div_near_surface", "div_all", "threads", "step_seconds")
 MAX_RETRIES = 4  # a step whose implicit loop or pressure solve fails, or whose new state fails
 # check_state (a particle shot out), is retried with dt/2, dt/4, ...
 SPEED_LIMIT_FACTOR = 10.0  # a speed above 10 sqrt(2 g H) (or 10 x the lid speed) is a blow-up
@@ -323,6 +323,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             if dt < scene.numerics.min_dt:
                 raise RunDiverged("time step below numerics.min_dt", state.step, state.time,
                                   detail=f"dt = {dt:.3g} s")
+            t_step = time.perf_counter()
             for retry in range(MAX_RETRIES + 1):
                 last_try = retry == MAX_RETRIES or dt / 2 < scene.numerics.min_dt
                 try:
@@ -347,6 +348,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                 stats.retries += 1
             breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
             state, geom = stepper.after_step(new, rep, dt)
+            t_step = time.perf_counter() - t_step
             phase = "outputs"
             solver_state[0] = stepper.solver_state()
             last = (rep.geometry, rep.divergence)
@@ -358,7 +360,8 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                                 particles.wall_id, rep.geometry.free_surface, scene.numerics.dx,
                                 scene.numerics.h, rep.divergence, scene.numerics.kernel)
             probes.add(state.time, probe_values(scene.probes, pstate))
-            diags.add(state.time, [dt, rep.iterations, rep.gmres_iterations, rep.pressure_change, *breakdown])
+            diags.add(state.time, [dt, rep.iterations, rep.gmres_iterations, rep.pressure_change, *breakdown,
+                             stepper.thread_choice.last, t_step])
             stats.wall_clock = time.perf_counter() - wall0
             framed = False
             if next_out < len(times) and state.time >= times[next_out] - 1e-12 * max(1.0, end):

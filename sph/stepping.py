@@ -22,7 +22,6 @@ rows, is spread as a uniform divergence over the fluid instead of draining throu
 The implicit scheme repeats it, under-relaxing p, u and r, until
 max|p^{k+1} - p^k| < tolerance * rho g H.
 """
-import os
 import time
 from dataclasses import dataclass
 
@@ -38,6 +37,7 @@ from .physics import viscous_acceleration
 from .pressure import new_step, pressure_rhs, restore_reuse, reuse_state, solve_pressure
 from .shifting import limit_to_walls, shift_vectors, taylor_correct
 from .surface import submerged_counts
+from .threads import ThreadChoice
 from .vectors import lengths
 
 ANDERSON_DEPTH = 3  # iterates kept by numerics.acceleration = "anderson"
@@ -89,51 +89,13 @@ class _Classification:
     surface_normal: np.ndarray
 
 
-# particles; below it one thread: two threads gained 1-16% for a run alone (the quick start,
-# an explicit Zhou run), but two runs at once with two threads each on two cores ran 10x
-# slower
-AUTO_SERIAL_BELOW = 20_000
-
-
-def configure_threads(n_particles, requested=0):
-    """Set numba's thread count: ``requested`` if > 0, else one thread for small
-    problems (a parallel region waits for every thread: milliseconds on a loaded
-    machine, 10x the run time with two runs at once) and all cores for large ones.
-    Returns the count in force."""
-    import numba
-
-    if requested > 0:
-        count = min(requested, numba.config.NUMBA_NUM_THREADS)
-    else:
-        count = 1 if n_particles < AUTO_SERIAL_BELOW else numba.config.NUMBA_NUM_THREADS
-    numba.set_num_threads(count)
-    return count
-
-
-def threads_per_run(requested, runs_at_once, cores=None):
-    """numerics.threads for each of ``runs_at_once`` runs sharing ``cores`` cores (this
-    machine's by default; `sph sweep`'s local cluster, benchmarks/full_runs.py
-    --workers): ``requested``, or 1 where it is 0 (the solver's choice, which gives a
-    large run every core). ValueError when the requested threads of the runs at once
-    exceed the cores: numba's threads wait for each other at every parallel loop, and
-    two Zhou runs with two threads each on two cores took 10x as long."""
-    if runs_at_once <= 1:
-        return requested
-    cores = (os.cpu_count() or 1) if cores is None else cores
-    if requested == 0:
-        return 1
-    if requested * runs_at_once > cores:
-        raise ValueError(f"numerics.threads = {requested} for {runs_at_once} runs at once: more threads than the "
-                         f"{cores} cores (give numerics.threads <= {max(cores // runs_at_once, 1)}, or fewer "
-                         f"runs at once)")
-    return requested
-
 
 class Stepper:
     """Advances a :class:`State` by one time step for a validated scene."""
 
     def __init__(self, scene, particles):
-        self.threads = configure_threads(particles.n, scene.numerics.threads)
+        self.thread_choice = ThreadChoice(scene.numerics.threads)
+        self.thread_choice.begin()
         keep_freed_memory()
         self.scene = scene
         self.particles = particles
@@ -371,6 +333,8 @@ class Stepper:
         Returns the new state (not shifted: :meth:`after_step`) and a StepReport.
         Raises IterationError when the implicit loop does not converge.
         """
+        threads = self.thread_choice.begin()
+        t_step = time.perf_counter()
         n = self.scene.numerics
         relax = n.relaxation
         r_n, u_n, p_n = state.positions, state.velocity, state.pressure
@@ -430,7 +394,13 @@ class Stepper:
         # with its divergence (once a step)
         report = StepReport(dt, k, change, gmres, div, geom_new,
                             {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0})
+        self.thread_choice.record(threads, time.perf_counter() - t_step, k)
         return new, report
+
+    @property
+    def threads(self):
+        """numba's thread count of most steps so far (sph.threads.ThreadChoice)."""
+        return self.thread_choice.most_used()
 
     def shift(self, state, geom, dt):
         """Particle shifting after the step, with ``geom`` at state.positions; returns

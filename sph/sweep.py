@@ -5,7 +5,7 @@
 Each combination is a normal ``sph run`` (:func:`sph.simulation.run`, one numba
 thread unless the grid sets ``numerics.threads``; on the local cluster a grid whose
 runs at once would take more threads than cores is refused before any run:
-:func:`sph.stepping.threads_per_run`) in ``DIR/<run name>``, the name
+:func:`sph.threads.threads_per_run`) in ``DIR/<run name>``, the name
 made from the overrides (``numerics.dx=0.0057__numerics.scheme=explicit``).
 ``DIR/sweep.csv`` gets one row per run as it finishes: the run name, one column per
 grid key, status, wall_clock_s, steps, iterations_per_step, final_time, the error
@@ -378,7 +378,7 @@ def sweep(scene_path, grid_texts, out_dir, workers=None, scheduler=None, log=_sa
     todo = [i for i, n in enumerate(names) if n in pending]
     log(f"{scenes[0].name}: {len(names)} runs, {len(names) - len(todo)} already done, {len(todo)} to run")
     if todo and scheduler is None:  # the runs at once share this machine's cores
-        from .stepping import threads_per_run
+        from .threads import threads_per_run
 
         for i in todo:
             try:

@@ -1,0 +1,115 @@
+"""numba's thread count (numerics.threads).
+
+A given count (numerics.threads = N > 0) holds for the whole run. At the default
+(0) a run measures itself: :class:`ThreadChoice` times its passes on one thread and
+on every core in turns of a few steps and runs on the faster count. Alone on the
+machine a run of a few thousand particles is faster on both cores; two runs sharing
+two cores, two threads each, are several times slower than on one thread each, as
+every parallel loop waits for its slowest thread. The turns come back, so a run
+follows what else the machine runs. The count does not change the arithmetic (each
+parallel loop writes its own rows), so the choice does not change the results.
+"""
+import os
+
+import numpy as np
+
+
+def cores():
+    """The threads numba may use on this machine."""
+    import numba
+
+    return numba.config.NUMBA_NUM_THREADS
+
+
+def set_threads(count):
+    """Set numba's thread count (at most the cores); returns the count in force."""
+    import numba
+
+    count = max(1, min(int(count), cores()))
+    if numba.get_num_threads() != count:
+        numba.set_num_threads(count)
+    return count
+
+
+class ThreadChoice:
+    """The thread count of each step: ``requested`` if > 0, else the faster of one
+    thread and every core as measured on the run's own steps.
+
+    Call :meth:`begin` before a step (it sets numba's count) and :meth:`record`
+    after it with its wall-clock seconds and passes. Measured turns: after
+    ``first`` steps (the first load numba's compilation cache), ``trial`` steps on
+    one thread, then ``trial`` on every core; the count with the lower median
+    seconds per pass runs until the next turns, ``period`` steps later. The period
+    doubles (up to ``longest``) each time the turns confirm the count in force, and
+    returns to ``period`` when they change it.
+    """
+
+    def __init__(self, requested=0, n_cores=None, first=2, trial=6, period=100, longest=1600):
+        self.n_cores = cores() if n_cores is None else n_cores
+        self.fixed = requested > 0 or self.n_cores < 2
+        self.counts = (1, self.n_cores)
+        self.current = min(requested, self.n_cores) if requested > 0 else self.n_cores
+        self.first, self.trial, self.shortest, self.longest = first, trial, period, longest
+        self.period = period
+        self.turns_at = first  # the step at which the next turns start
+        self.steps = 0
+        self.samples = {c: [] for c in self.counts}
+        self.used = {}  # count: steps run on it
+        self.last = self.current  # the count of the last step
+
+    def _turn(self):
+        """The count whose turn step ``self.steps`` is, or None outside the turns."""
+        i = self.steps - self.turns_at
+        return self.counts[i // self.trial] if 0 <= i < 2 * self.trial else None
+
+    def next_count(self):
+        """The count of the next step (deciding, after the turns, which count runs)."""
+        if self.fixed:
+            return self.current
+        if self.steps == self.turns_at + 2 * self.trial:
+            self._decide()
+        return self._turn() or self.current
+
+    def begin(self):
+        """Set numba's count for the next step; returns it."""
+        return set_threads(self.next_count())
+
+    def record(self, count, seconds, passes):
+        """The step just run on ``count`` threads took ``seconds`` for ``passes`` passes."""
+        if not self.fixed and self._turn() == count and passes > 0:
+            self.samples[count].append(seconds / passes)
+        self.used[count] = self.used.get(count, 0) + 1
+        self.last = count
+        self.steps += 1
+
+    def _decide(self):
+        one, every = (float(np.median(self.samples[c])) if self.samples[c] else np.inf for c in self.counts)
+        best = self.counts[1] if every < one else self.counts[0]
+        self.period = min(2 * self.period, self.longest) if best == self.current else self.shortest
+        self.current = best
+        self.turns_at = self.steps + self.period
+        self.samples = {c: [] for c in self.counts}
+
+    def most_used(self):
+        """The count most steps ran on (the count in force before any step)."""
+        return max(self.used, key=self.used.get) if self.used else self.current
+
+
+def threads_per_run(requested, runs_at_once, cores=None):
+    """numerics.threads for each of ``runs_at_once`` runs sharing ``cores`` cores (this
+    machine's by default; `sph sweep`'s local cluster, benchmarks/full_runs.py
+    --workers): ``requested``, or 1 where it is 0 (runs started together would take
+    their one-thread turns together, and their every-core turns too). ValueError when
+    the requested threads of the runs at once exceed the cores: numba's threads wait
+    for each other at every parallel loop, and two Zhou runs with two threads each on
+    two cores took 10x as long."""
+    if runs_at_once <= 1:
+        return requested
+    cores = (os.cpu_count() or 1) if cores is None else cores
+    if requested == 0:
+        return 1
+    if requested * runs_at_once > cores:
+        raise ValueError(f"numerics.threads = {requested} for {runs_at_once} runs at once: more threads than the "
+                         f"{cores} cores (give numerics.threads <= {max(cores // runs_at_once, 1)}, or fewer "
+                         f"runs at once)")
+    return requested
