@@ -261,7 +261,7 @@ def _write_grid(path: str, points: np.ndarray, cells: np.ndarray, celltype: int,
                 point_data: Mapping[str, Any], time: float | None) -> None:
     """One VTU writer for every file: cells of one type (each row a cell's point
     indices), the point data, the time as field data "TimeValue"; appended raw data,
-    zlib level 1, written atomically."""
+    uncompressed (zlib took five times as long for 30% fewer bytes), written atomically."""
     import pyvista as pv
     from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
 
@@ -279,8 +279,7 @@ def _write_grid(path: str, points: np.ndarray, cells: np.ndarray, celltype: int,
     writer.SetInputData(grid)
     writer.SetDataModeToAppended()
     writer.EncodeAppendedDataOff()
-    writer.SetCompressorTypeToZLib()
-    writer.SetCompressionLevel(1)
+    writer.SetCompressorTypeToNone()
     writer.SetHeaderTypeToUInt64()
     with _atomic_path(path) as tmp:
         writer.SetFileName(tmp)

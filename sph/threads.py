@@ -13,6 +13,8 @@ import os
 
 import numpy as np
 
+SWITCH_MARGIN = 0.05  # a measured gain below 5% of a pass is within the noise of a shared machine
+
 
 def cores():
     """The threads numba may use on this machine."""
@@ -37,11 +39,12 @@ class ThreadChoice:
 
     Call :meth:`begin` before a step (it sets numba's count) and :meth:`record`
     after it with its wall-clock seconds and passes. Measured turns: after
-    ``first`` steps (the first load numba's compilation cache), ``trial`` steps on
-    one thread, then ``trial`` on every core; the count with the lower median
-    seconds per pass runs until the next turns, ``period`` steps later. The period
-    doubles (up to ``longest``) each time the turns confirm the count in force, and
-    returns to ``period`` when they change it.
+    ``first`` steps (the first load numba's compilation cache), 2 ``trial`` steps
+    alternating one thread and every core (so that a change of the flow weighs on
+    both alike). The other count replaces the one in force where its median seconds
+    per pass are lower by SWITCH_MARGIN; the count runs until the next turns,
+    ``period`` steps later. The period doubles (up to ``longest``) each time the
+    turns confirm the count in force, and returns to ``period`` when they change it.
     """
 
     def __init__(self, requested=0, n_cores=None, first=2, trial=6, period=100, longest=1600):
@@ -60,7 +63,7 @@ class ThreadChoice:
     def _turn(self):
         """The count whose turn step ``self.steps`` is, or None outside the turns."""
         i = self.steps - self.turns_at
-        return self.counts[i // self.trial] if 0 <= i < 2 * self.trial else None
+        return self.counts[i % 2] if 0 <= i < 2 * self.trial else None
 
     def next_count(self):
         """The count of the next step (deciding, after the turns, which count runs)."""
@@ -83,8 +86,9 @@ class ThreadChoice:
         self.steps += 1
 
     def _decide(self):
-        one, every = (float(np.median(self.samples[c])) if self.samples[c] else np.inf for c in self.counts)
-        best = self.counts[1] if every < one else self.counts[0]
+        median = {c: float(np.median(v)) if v else np.inf for c, v in self.samples.items()}
+        other = self.counts[0] if self.current == self.counts[1] else self.counts[1]
+        best = other if median[other] < (1 - SWITCH_MARGIN) * median[self.current] else self.current
         self.period = min(2 * self.period, self.longest) if best == self.current else self.shortest
         self.current = best
         self.turns_at = self.steps + self.period

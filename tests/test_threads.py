@@ -83,10 +83,10 @@ def test_the_default_runs_on_the_count_whose_passes_measure_faster():
     # alone on the machine: every core is faster, one thread only in the turns
     choice = ThreadChoice(0, n_cores=2, first=2, trial=4, period=20, longest=80)
     ran = _choose(choice, {1: 0.010, 2: 0.007}, 400)
-    assert ran[:2] == [2, 2] and ran[2:6] == [1] * 4 and ran[6:10] == [2] * 4
+    assert ran[:2] == [2, 2] and ran[2:10] == [1, 2] * 4  # the turns alternate the counts
     assert ran[10:30] == [2] * 20 and ran.count(1) < 0.1 * len(ran)
     # the turns come back, at periods doubling while they confirm the count, up to the longest
-    turns = [i for i in range(1, len(ran)) if ran[i] == 1 and ran[i - 1] == 2]
+    turns = [i for i in range(1, len(ran)) if ran[i] == 1 and ran[i - 1] == 2 and ran[i - 2] == 2]
     gaps = np.diff(turns)
     assert gaps[0] == 4 + 4 + 40 and max(gaps) == 4 + 4 + 80
     assert choice.most_used() == 2
@@ -102,6 +102,12 @@ def test_the_choice_follows_a_change_of_the_machine():
     assert choice.current == 2 and choice.period > 10
     ran = _choose(choice, {1: 0.010, 2: 0.040}, 300)  # another run starts on the machine
     assert ran[-100:].count(2) <= choice.trial  # its turns only
+
+
+def test_a_gain_within_the_margin_does_not_switch_the_count():
+    choice = ThreadChoice(0, n_cores=2, first=0, trial=4, period=10)
+    ran = _choose(choice, {1: 0.0099, 2: 0.0100}, 200)  # 1% apart: noise on a shared machine
+    assert ran[8:18] == [2] * 10 and ran.count(1) <= 0.25 * len(ran)
 
 
 def test_a_given_thread_count_holds_for_every_step():
