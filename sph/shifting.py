@@ -5,7 +5,9 @@
     u_i   += dr_i . G_i(u),   p_i += dr_i . G_i(p)
 
 At free-surface particles the surface-normal part of dr_i is removed: the shift
-is tangential there. A shift never takes a particle closer to a wall than the wall
+is tangential there, but for the terms of neighbours closer than dx/2, which keep
+their direction (where two free surfaces meet, a jet landing on the water under it,
+p = 0 on both sides and nothing else pushes the pair apart). A shift never takes a particle closer to a wall than the wall
 margin (or than it already is).
 
 The Taylor-corrected value is held within the range of the particle's own and
@@ -28,12 +30,15 @@ from .surface import kernel_moments, self_weight
 from .vectors import lengths
 
 MAX_SHIFT = 0.2  # |dr_i| at most this fraction of dx
+CLOSE_PAIR = 0.5  # neighbours closer than this fraction of dx push apart at the free surface too
 
 
 @njit(cache=True, parallel=True)
-def _shift_directions(offsets, r, e, movable):
+def _shift_directions(offsets, r, e, movable, close):
+    """R_i, and the part of it from the neighbours closer than ``close``."""
     n = offsets.shape[0] - 1
     out = np.zeros((n, 2))
+    near = np.zeros((n, 2))
     for i in prange(n):
         lo, hi = offsets[i], offsets[i + 1]
         if not movable[i] or hi == lo:
@@ -43,24 +48,35 @@ def _shift_directions(offsets, r, e, movable):
             rbar += r[k]
         rbar /= hi - lo
         sx = sy = 0.0
+        cx = cy = 0.0
         for k in range(lo, hi):
             if r[k] > 0.0:
                 q = rbar / r[k]
-                sx += q * q * q * e[k, 0]
-                sy += q * q * q * e[k, 1]
+                w = q * q * q
+                sx += w * e[k, 0]
+                sy += w * e[k, 1]
+                if r[k] < close:
+                    cx += w * e[k, 0]
+                    cy += w * e[k, 1]
         out[i, 0] = sx
         out[i, 1] = sy
-    return out
+        near[i, 0] = cx
+        near[i, 1] = cy
+    return out, near
 
 
 def shift_vectors(geom, velocity, fluid, dt, beta, dx):
-    """dr_i for every particle (zero for walls; tangential at free-surface particles)."""
-    R = _shift_directions(geom.nb.offsets, geom.nb.r, geom.nb.e, fluid)
-    dr = beta * dt * lengths(velocity)[:, None] * R
+    """dr_i for every particle: zero for walls; at free-surface particles tangential,
+    but for the part from neighbours closer than CLOSE_PAIR dx, which pushes a pair
+    apart along any direction (two free surfaces that meet, where p = 0 on both
+    sides and no pressure separates them)."""
+    R, near = _shift_directions(geom.nb.offsets, geom.nb.r, geom.nb.e, fluid, CLOSE_PAIR * dx)
+    scale = beta * dt * lengths(velocity)[:, None]
     fs = geom.free_surface
+    far = R[fs] - near[fs]
     n = geom.surface_normal[fs]
-    dr[fs] -= np.einsum("ij,ij->i", dr[fs], n)[:, None] * n
-    return cap_shift(dr, dx)
+    R[fs] = far - np.einsum("ij,ij->i", far, n)[:, None] * n + near[fs]
+    return cap_shift(scale * R, dx)
 
 
 def cap_shift(dr, dx):

@@ -47,3 +47,34 @@ def test_the_particles_are_shifted_after_the_step_and_its_geometry_not_carried()
 def test_bad_values_name_the_key_and_what_is_allowed():
     with pytest.raises(SceneError, match=r"numerics\.startup_time.*unknown key"):
         load_scene(CASES / "martin_moyce_square.toml", overrides=["numerics.startup_time=0.5"])
+
+
+def test_the_shift_is_tangential_at_the_free_surface_but_pushes_close_pairs_apart():
+    """At free-surface particles the shift keeps no normal part, except for the pull
+    of neighbours closer than CLOSE_PAIR dx: a particle landing 0.1 dx over the
+    surface and the surface particle under it are pushed apart along the normal."""
+    from types import SimpleNamespace
+
+    from lattices import block
+    from sph.neighbours import find_neighbours
+    from sph.shifting import CLOSE_PAIR, shift_vectors
+
+    pos, _, dx = block(10, perturbation=0.1, seed=3)
+    top = np.flatnonzero(pos[:, 1] > 1 - dx)  # the top row: the free surface
+    landing = pos[top[4]] + [0.0, 0.1 * dx]
+    pos = np.vstack([pos, landing])
+    n = pos.shape[0]
+    fs = np.zeros(n, bool)
+    fs[top] = fs[-1] = True
+    normal = np.zeros((n, 2))
+    normal[fs] = [0.0, 1.0]
+    geom = SimpleNamespace(nb=find_neighbours(pos, 2.5 * dx), free_surface=fs, surface_normal=normal)
+    velocity = np.tile([1.0, 0.0], (n, 1))
+    dr = shift_vectors(geom, velocity, np.ones(n, bool), dt=1e-3, beta=0.05, dx=dx)
+    assert dr[-1, 1] > 0 and dr[top[4], 1] < 0  # the pair moves apart, the lander up
+    assert abs(dr[-1, 1]) > 10 * abs(dr[-1, 0])
+    far = np.setdiff1d(top, [top[4]])
+    gaps = np.linalg.norm(pos[far][:, None] - pos[None], axis=2)
+    alone = far[np.sort(gaps, axis=1)[:, 1] > CLOSE_PAIR * dx]
+    assert alone.size >= 7 and np.all(dr[alone, 1] == 0)  # no close neighbour: tangential
+    assert np.any(dr[alone, 0] != 0)
