@@ -34,7 +34,7 @@ Policy keys (unset keys keep the solver's defaults):
     drop_tol=X         spilu drop tolerance (default 1e-4; these three for "ilu" only)
     fill_factor=X      spilu fill factor (default 10)
     permc=NAME         spilu column ordering (default MMD_AT_PLUS_A)
-    correct=0|1        numerics.correct_changed_rows (default 1, as the solver's)
+    correct=0|1        the changed-row correction of a kept factor (default 1, as the solver's)
     changed_max=N      sph.pressure.CHANGED_ROWS_MAX
     changed_tol=X      sph.pressure.CHANGED_ROW_TOLERANCE
     rtol=X             the relative tolerance instead of the captured one

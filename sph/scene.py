@@ -61,8 +61,6 @@ Scene file layout and defaults (``required`` keys have no default)::
     solver_tolerance = <by scheme>      # (0, 1e-3]: relative residual of every pressure solve;
                                         # absent: 1e-3 x numerics.tolerance (1e-6) implicit,
                                         # 1e-10 explicit
-    correct_changed_rows = true         # the kept factor corrected on the rows that changed
-                                        # most since its build (results within the tolerance)
     wall_gradient = "linear"            # wall rows' gradient: "linear" (B1) | "quadratic" (exact
                                         # for quadratics: a more accurate first solve, less
                                         # robust at impacts)
@@ -258,7 +256,7 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
                  "startup_length", "max_dt", "min_dt", "threads", "wall_gradient",
                  "preconditioner", "wall_condition", "disorder", "seed", "acceleration", "projections",
-                 "viscous_step", "neighbour_skin", "solver_tolerance", "correct_changed_rows"),
+                 "viscous_step", "neighbour_skin", "solver_tolerance"),
     "numerics.relaxation": ("pressure", "velocity", "position"),
     "physics": ("artificial_viscosity", "turbulence", "shifting", "smagorinsky",
                 "blending", "wall_guard", "walls"),
@@ -343,7 +341,6 @@ class Numerics:
     viscous_step: str = "explicit"
     neighbour_skin: float = 0.5
     solver_tolerance: float = 1.0e-6
-    correct_changed_rows: bool = True
 
     @property
     def h(self) -> float:
@@ -763,7 +760,6 @@ def _parse_numerics(t: _Table) -> Numerics:
     neighbour_skin = t.number("neighbour_skin", NEIGHBOUR_SKIN[scheme], lo=0.0, hi=5.0)
     solver_tolerance = t.number("solver_tolerance", _default_solver_tolerance(scheme, tolerance),
                                 lo=0.0, hi=1.0e-3, lo_open=True)
-    correct_changed_rows = t.boolean("correct_changed_rows", True)
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,
                     operators=operators, weight=weight, kernel=kernel, courant=courant,
                     tolerance=tolerance, max_iterations=max_iterations,
@@ -773,8 +769,7 @@ def _parse_numerics(t: _Table) -> Numerics:
                     wall_condition=wall_condition, disorder=disorder, seed=seed,
                     acceleration=acceleration,
                     projections=projections, viscous_step=viscous_step,
-                    neighbour_skin=neighbour_skin, solver_tolerance=solver_tolerance,
-                    correct_changed_rows=correct_changed_rows)
+                    neighbour_skin=neighbour_skin, solver_tolerance=solver_tolerance)
 
 
 def _parse_water(value: Any, tank: Tank, dx: float) -> tuple[Water, ...]:

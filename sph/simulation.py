@@ -221,7 +221,7 @@ def _check_resume(checkpoint, scene, out, n_particles, times):
     if "scene" not in checkpoint:
         warnings.warn(f"--resume: the checkpoint in {out} does not record its scene (written by an "
                       f"earlier version): the settings cannot be checked; defaults changed since include "
-                      f"numerics.correct_changed_rows (now true) and numerics.preconditioner (now \"lu\")",
+                      f"numerics.preconditioner (now \"lu\")",
                       RuntimeWarning, stacklevel=3)
         return
     lines = resume_differences(checkpoint["scene"], scene)

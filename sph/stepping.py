@@ -227,8 +227,7 @@ class Stepper:
         row) satisfies every row of L(p) = rhs - lam c: the mismatch becomes a uniform
         divergence lam of the velocity."""
         kw = {"preconditioner": self.scene.numerics.preconditioner, "rtol": self.scene.numerics.solver_tolerance,
-              "surface_distance": self.surface_distance, "reuse": reuse,
-              "correct_changed_rows": self.scene.numerics.correct_changed_rows}
+              "surface_distance": self.surface_distance, "reuse": reuse}
         p, info = solve_pressure(geom, self.kind, self.normals, rhs, x0=x0, **kw)
         pin = self._pinned_particle(geom)
         if pin < 0:

@@ -250,10 +250,10 @@ def test_a_resume_with_other_settings_warns_and_names_them(tmp_path, capsys):
     out = tmp_path / "run"
     args = [*COARSE, "--set", "numerics.end_time=0.02", "--set", "output.interval=0.01", "--quiet"]
     assert main(["run", SCENE, "--out", str(out), *args, "--steps", "5"]) == 0
-    assert load_checkpoint(out)["scene"]["numerics"]["correct_changed_rows"] is True
+    assert load_checkpoint(out)["scene"]["physics"]["shifting"] == 0.08
     saved = load_checkpoint(out)
-    with pytest.warns(RuntimeWarning, match=r"numerics\.correct_changed_rows: checkpoint True, now False") as rec:
-        assert main(["run", SCENE, "--out", str(out), *args, "--set", "numerics.correct_changed_rows=false",
+    with pytest.warns(RuntimeWarning, match=r"physics\.shifting: checkpoint 0\.08, now 0\.05") as rec:
+        assert main(["run", SCENE, "--out", str(out), *args, "--set", "physics.shifting=0.05",
                      "--set", "numerics.courant=0.1", "--steps", "1", "--resume"]) == 0
     assert "numerics.courant: checkpoint 0.25, now 0.1" in str(rec[0].message)
     save_checkpoint(out, saved)

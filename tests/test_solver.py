@@ -260,18 +260,21 @@ def test_every_stepper_keeps_freed_memory_and_a_freed_large_array_comes_from_the
 
 
 @pytest.mark.parametrize("settings", [["numerics.preconditioner=ilu"], ["numerics.scheme=explicit"]])
-def test_correct_changed_rows_is_wired_and_stays_within_the_solver_tolerance(settings):
-    """numerics.correct_changed_rows (the default): the kept factor corrected on the
-    rows that changed gives another run than the plain one (so the key reaches the
-    solve), within the solver tolerance of it over 50 steps of the square dam break:
-    implicit with the ILU, and explicit with the default
-    complete factor."""
+def test_the_changed_row_correction_is_wired_and_stays_within_the_solver_tolerance(settings, monkeypatch):
+    """The kept factor corrected on the rows that changed (the solver's) gives another
+    run than the plain one (so the correction reaches the solve), within the solver
+    tolerance of it over 50 steps of the square dam break: implicit with the ILU, and
+    explicit with the default complete factor."""
+    import functools
+
+    from sph import stepping
     from sph.stepping import State
 
+    solve = stepping.solve_pressure
     states = []
-    for on in ("false", "true"):
-        scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[
-            f"numerics.dx={A / 10}", f"numerics.correct_changed_rows={on}", *settings])
+    for on in (False, True):
+        monkeypatch.setattr(stepping, "solve_pressure", functools.partial(solve, correct_changed_rows=on))
+        scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[f"numerics.dx={A / 10}", *settings])
         ps = scene_particles(scene)
         st = Stepper(scene, ps)
         s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
