@@ -11,7 +11,7 @@ dx = 0.03 m (2,211 fluid particles here), gravity 9.81 m/s^2, to t = --tf (0.7 s
 T = t sqrt(2g/L) = 3.1, when the front reaches the far wall).
 - PySPH: ``pysph run dam_break_2d --scheme sisph --openmp --tf TF --pfreq 20 -d DIR``,
   the example as it ships (OpenMP on every core) but for an output file every 20 steps
-  (15.6 ms; as shipped it writes 8 files, too few to follow the front). A first process
+  (20 ms; as shipped it writes 8 files, too few to follow the front). A first process
   with --max-steps 3 compiles its generated code (or loads it from ~/.pysph); the timed
   processes load it.
 - Ours: ``sph run cases/koshizuka_oka_1996.toml`` at the solver's defaults (its own
@@ -33,6 +33,7 @@ with the machine's speed line (benchmarks/timing.py).
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -49,7 +50,7 @@ SCENE = ROOT / "cases" / "koshizuka_oka_1996.toml"
 L = 1.0  # m, the column's width
 G = 9.81
 UPTO = 3.0  # compare at the measured points with T <= 3
-PYSPH_OUTPUT_STEPS = 20  # PySPH writes a file every this many steps (dt = 0.78 ms)
+PYSPH_OUTPUT_STEPS = 20  # PySPH writes a file every this many steps (dt = 1 ms)
 
 # read in PySPH's interpreter: (t, max x of the fluid) of every output file of a run
 PYSPH_FRONT = """
@@ -75,6 +76,13 @@ def front_error(t, x):
     return {**e, "worst_T": float(te[keep][np.argmax(np.abs(rel))]), "signed_relative": rel.tolist()}
 
 
+def pysph_steps(out):
+    """The steps of a PySPH run: the iteration number of its last output file
+    (NAME_NNNNN.npz; PySPH writes one at the last step), None without one."""
+    numbers = [int(m.group(1)) for f in out.glob("*.npz") if (m := re.search(r"_(\d+)\.npz$", f.name))]
+    return max(numbers) if numbers else None
+
+
 def run_pysph(python, out, tf, warmup):
     """One PySPH run (a process); returns its timings and front."""
     shutil.rmtree(out, ignore_errors=True)
@@ -92,7 +100,8 @@ def run_pysph(python, out, tf, warmup):
     if info is None or not json.loads(info.read_text()).get("completed"):
         tail = [line for line in p.stderr.strip().splitlines() if line.strip()][-3:]
         raise SystemExit(f"PySPH run in {out} failed (exit {p.returncode}): " + " | ".join(tail))
-    r = {"stepping_s": float(json.loads(info.read_text())["cpu_time"]), "command_s": elapsed}
+    r = {"stepping_s": float(json.loads(info.read_text())["cpu_time"]), "command_s": elapsed,
+         "steps": pysph_steps(out)}
     if not warmup:
         q = subprocess.run([python, "-c", PYSPH_FRONT, str(out)], capture_output=True, text=True, check=True)
         front = json.loads(q.stdout)

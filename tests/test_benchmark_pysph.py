@@ -17,3 +17,11 @@ def test_front_error_takes_each_front_from_its_own_start():
     expected = np.max(np.abs(1.0 + 1.1 * (ze - 1.0) - ze)[te <= 3.0] / ze[te <= 3.0])
     assert ahead["max_relative"] == pytest.approx(expected)
     assert ahead["worst_T"] == pytest.approx(te[te <= 3.0][-1])
+
+
+def test_pysph_steps_are_the_last_output_files_iteration(tmp_path):
+    bench = load("pysph_dambreak.py")
+    assert bench.pysph_steps(tmp_path) is None
+    for n in (0, 20, 700, 680):
+        (tmp_path / f"dam_break_2d_{n:05d}.npz").write_bytes(b"")
+    assert bench.pysph_steps(tmp_path) == 700
