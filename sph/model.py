@@ -161,7 +161,7 @@ def describe(scene, terms):
         units.append(Unit("wall", "wall guard", "fluid <- wall", "no fluid particle closer than dx/2 to a wall"))
     if ph.shifting > 0:
         units.append(Unit("stabiliser", "particle shifting", "fluid <- fluid, wall",
-                          f"beta = {ph.shifting:g}, tangential at the surface"))
+                          f"beta = {ph.shifting:g}, tangential at the surface but between pairs closer than dx/2"))
     return units
 
 

@@ -168,8 +168,8 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
 REBUILD_APPLICATIONS = 40
 
 
-# A kept preconditioner is corrected, solve by solve, on the rows of the matrix that changed most since it
-# was built. On the explicit Zhou impact a complete factor one step old needs 23
+# A kept preconditioner is corrected, solve by solve, on the rows of the matrix that
+# changed most since it was built. On the explicit Zhou impact a complete factor one step old needs 23
 # applications where a fresh one needs 1; the change is concentrated in a few rows,
 # and corrected on them it needs 8
 CHANGED_ROW_TOLERANCE = 0.05  # a row whose 2-norm changed by more than this fraction

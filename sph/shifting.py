@@ -7,8 +7,8 @@
 At free-surface particles the surface-normal part of dr_i is removed: the shift
 is tangential there, but for the terms of neighbours closer than dx/2, which keep
 their direction (where two free surfaces meet, a jet landing on the water under it,
-p = 0 on both sides and nothing else pushes the pair apart). A shift never takes a particle closer to a wall than the wall
-margin (or than it already is).
+p = 0 on both sides and nothing else pushes the pair apart). A shift never takes a
+particle closer to a wall than the wall margin (or than it already is).
 
 The Taylor-corrected value is held within the range of the particle's own and
 its neighbours' values (a min-max limiter): the correction interpolates the field

@@ -361,7 +361,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                                 scene.numerics.h, rep.divergence, scene.numerics.kernel)
             probes.add(state.time, probe_values(scene.probes, pstate))
             diags.add(state.time, [dt, rep.iterations, rep.gmres_iterations, rep.pressure_change, *breakdown,
-                             stepper.thread_choice.last, t_step])
+                                   stepper.thread_choice.last, t_step])
             stats.wall_clock = time.perf_counter() - wall0
             framed = False
             if next_out < len(times) and state.time >= times[next_out] - 1e-12 * max(1.0, end):

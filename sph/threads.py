@@ -14,6 +14,7 @@ import os
 import numpy as np
 
 SWITCH_MARGIN = 0.05  # a measured gain below 5% of a pass is within the noise of a shared machine
+WATCH_STEPS = 10  # between the turns, the count in force is checked every this many steps
 
 
 def cores():
@@ -41,10 +42,16 @@ class ThreadChoice:
     after it with its wall-clock seconds and passes. Measured turns: after
     ``first`` steps (the first load numba's compilation cache), 2 ``trial`` steps
     alternating one thread and every core (so that a change of the flow weighs on
-    both alike). The other count replaces the one in force where its median seconds
-    per pass are lower by SWITCH_MARGIN; the count runs until the next turns,
+    both alike). The other count replaces the one in force where its seconds per
+    pass over its turns (their sum over their passes: where another run shares the
+    cores, the cost is in a few steps that wait many times as long, which a median
+    would pass over) are lower by SWITCH_MARGIN; the count runs until the next turns,
     ``period`` steps later. The period doubles (up to ``longest``) each time the
     turns confirm the count in force, and returns to ``period`` when they change it.
+    Between the turns, every WATCH_STEPS steps, the count in force is held against
+    what the other count cost in the last turns: where it is slower by SWITCH_MARGIN
+    (another run has started on the machine, or the turns were misled), the turns
+    come at once, at the shortest period.
     """
 
     def __init__(self, requested=0, n_cores=None, first=2, trial=6, period=100, longest=1600):
@@ -52,11 +59,13 @@ class ThreadChoice:
         self.fixed = requested > 0 or self.n_cores < 2
         self.counts = (1, self.n_cores)
         self.current = min(requested, self.n_cores) if requested > 0 else self.n_cores
-        self.first, self.trial, self.shortest, self.longest = first, trial, period, longest
+        self.trial, self.shortest, self.longest = trial, period, longest
         self.period = period
         self.turns_at = first  # the step at which the next turns start
         self.steps = 0
-        self.samples = {c: [] for c in self.counts}
+        self.samples = {c: [0.0, 0] for c in self.counts}  # count: [seconds, passes] in its turns
+        self.measured = {}  # count: seconds per pass in the last turns
+        self.watch = [0.0, 0, 0]  # the count in force since the turns: seconds, passes, steps
         self.used = {}  # count: steps run on it
         self.last = self.current  # the count of the last step
 
@@ -79,20 +88,40 @@ class ThreadChoice:
 
     def record(self, count, seconds, passes):
         """The step just run on ``count`` threads took ``seconds`` for ``passes`` passes."""
-        if not self.fixed and self._turn() == count and passes > 0:
-            self.samples[count].append(seconds / passes)
+        if not self.fixed:
+            turn = self._turn()
+            if turn == count:
+                self.samples[count][0] += seconds
+                self.samples[count][1] += passes
+            elif turn is None and count == self.current and self.measured:
+                self._watch(seconds, passes)
         self.used[count] = self.used.get(count, 0) + 1
         self.last = count
         self.steps += 1
 
-    def _decide(self):
-        median = {c: float(np.median(v)) if v else np.inf for c, v in self.samples.items()}
+    def _watch(self, seconds, passes):
+        w = self.watch
+        w[0] += seconds
+        w[1] += passes
+        w[2] += 1
+        if w[2] < WATCH_STEPS:
+            return
         other = self.counts[0] if self.current == self.counts[1] else self.counts[1]
-        best = other if median[other] < (1 - SWITCH_MARGIN) * median[self.current] else self.current
+        if w[1] and w[0] / w[1] * (1 - SWITCH_MARGIN) > self.measured.get(other, np.inf):
+            self.turns_at = self.steps + 1  # the next step starts the turns
+            self.period = self.shortest
+        self.watch = [0.0, 0, 0]
+
+    def _decide(self):
+        per_pass = {c: seconds / passes if passes else np.inf for c, (seconds, passes) in self.samples.items()}
+        other = self.counts[0] if self.current == self.counts[1] else self.counts[1]
+        best = other if per_pass[other] < (1 - SWITCH_MARGIN) * per_pass[self.current] else self.current
         self.period = min(2 * self.period, self.longest) if best == self.current else self.shortest
         self.current = best
         self.turns_at = self.steps + self.period
-        self.samples = {c: [] for c in self.counts}
+        self.measured = per_pass
+        self.samples = {c: [0.0, 0] for c in self.counts}
+        self.watch = [0.0, 0, 0]
 
     def most_used(self):
         """The count most steps ran on (the count in force before any step)."""

@@ -11,7 +11,7 @@ from lattices import block
 from sph.cli import main
 from sph.neighbours import find_neighbours
 from sph.operators import build_operators
-from sph.threads import ThreadChoice
+from sph.threads import WATCH_STEPS, ThreadChoice
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
 
@@ -99,9 +99,26 @@ def test_the_default_runs_on_the_count_whose_passes_measure_faster():
 def test_the_choice_follows_a_change_of_the_machine():
     choice = ThreadChoice(0, n_cores=2, first=0, trial=3, period=10, longest=1000)
     _choose(choice, {1: 0.010, 2: 0.007}, 100)
-    assert choice.current == 2 and choice.period > 10
+    assert choice.current == 2 and choice.turns_at - choice.steps > 50  # the next turns far off
     ran = _choose(choice, {1: 0.010, 2: 0.040}, 300)  # another run starts on the machine
     assert ran[-100:].count(2) <= choice.trial  # its turns only
+    # the count in force is watched between the turns: the change is met within two
+    # watches and a few rounds of turns, not at the end of the period in force then
+    assert ran[:60].count(2) <= 2 * WATCH_STEPS + 3 * choice.trial
+
+
+def test_steps_that_wait_for_another_run_count_in_full():
+    """Two runs on two cores, two threads each: most steps on two threads pass as fast
+    as on one, a few wait ten times as long. The median of the turns would keep two
+    threads; their total time per pass chooses one."""
+    choice = ThreadChoice(0, n_cores=2, first=0, trial=6, period=50)
+    slow = iter([0.009, 0.009, 0.1, 0.009, 0.1, 0.009] * 100)
+    ran = []
+    for _ in range(120):
+        count = choice.next_count()
+        ran.append(count)
+        choice.record(count, 3 * (0.010 if count == 1 else next(slow)), 3)
+    assert ran[12:62] == [1] * 50
 
 
 def test_a_gain_within_the_margin_does_not_switch_the_count():
