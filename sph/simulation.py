@@ -232,6 +232,18 @@ def _check_resume(checkpoint, scene, out, n_particles, times):
                       RuntimeWarning, stacklevel=3)
 
 
+def _interrupted(exc):
+    """Whether ``exc`` is a Ctrl-C: a KeyboardInterrupt that arrives inside a compiled
+    (numba) function comes out as a SystemError ("returned a result with an exception
+    set") raised from it."""
+    seen = exc
+    while seen is not None:
+        if isinstance(seen, KeyboardInterrupt):
+            return True
+        seen = seen.__cause__ or seen.__context__
+    return False
+
+
 def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     """Run a validated scene; returns the summary dict (status "completed" or the reason)."""
     out = Path(out_dir or f"runs/{scene.name}")
@@ -384,10 +396,13 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     except KeyboardInterrupt:
         status, message = "interrupted", f"interrupted at step {state.step}, t = {state.time:.6g} s"
     except Exception as exc:  # noqa: BLE001 - any other error: keep what the run wrote, then raise it
-        failure = exc
-        where = (f"in step {state.step + 1} (from t = {state.time:.6g} s)" if phase == "step"
-                 else f"writing the outputs of step {state.step} (t = {state.time:.6g} s)")
-        status, message = f"failed: {type(exc).__name__}", f"{type(exc).__name__} {where}: {exc}"
+        if _interrupted(exc):
+            status, message = "interrupted", f"interrupted at step {state.step}, t = {state.time:.6g} s"
+        else:
+            failure = exc
+            where = (f"in step {state.step + 1} (from t = {state.time:.6g} s)" if phase == "step"
+                     else f"writing the outputs of step {state.step} (t = {state.time:.6g} s)")
+            status, message = f"failed: {type(exc).__name__}", f"{type(exc).__name__} {where}: {exc}"
     stats.wall_clock = time.perf_counter() - wall0
     try:
         # a last frame (not after a failure in writing the outputs) and a checkpoint of

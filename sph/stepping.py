@@ -68,6 +68,7 @@ class StepReport:
     divergence: np.ndarray  # D(u^{n+1}) at r^{n+1}, before shifting
     geometry: object  # at r^{n+1}, the same
     seconds: dict  # the loop's "geometry" and the rest of it ("pass": passes, mixing, tests); "closing": at r^{n+1}
+    acceleration: np.ndarray = None  # (u^{n+1} - u^n)/dt of the fluid (0 on the walls); implicit scheme only
 
 
 def wall_velocity(particles, lid_velocity):
@@ -148,6 +149,9 @@ class Stepper:
         # particles are shifted after a step (the paper's shifting), with the geometry
         # at the step's new positions (Stepper.shift)
         self.shifts = ph.shifting > 0.0
+        # (step, a): the fluid's acceleration over the last accepted step, where the
+        # next step's implicit loop starts from (Stepper._predicted_positions)
+        self.last_acceleration = None
 
     # --- time step -------------------------------------------------------------
     def time_step(self, state):
@@ -249,12 +253,16 @@ class Stepper:
 
     def solver_state(self):
         """What a checkpoint needs so that a resumed run repeats this one's arithmetic:
-        the kept preconditioner (sph.pressure.reuse_state) and, in a closed tank, the
-        last response to a uniform source (the next one starts from it). References,
-        not copies: neither is changed in place."""
+        the kept preconditioner (sph.pressure.reuse_state), the acceleration the next
+        implicit loop starts from and, in a closed tank, the last response to a uniform
+        source (the next one starts from it). References, not copies: none is changed
+        in place."""
         state = reuse_state(self.preconditioner)
         if self._uniform_response is not None:
             state["uniform_response"] = self._uniform_response[2]
+        if self.last_acceleration is not None:
+            state["loop_acceleration_step"] = int(self.last_acceleration[0])
+            state["loop_acceleration"] = self.last_acceleration[1]
         return state
 
     def restore_solver_state(self, state):
@@ -262,6 +270,8 @@ class Stepper:
         self.preconditioner = restore_reuse(state)
         if "uniform_response" in state:
             self._uniform_response = (None, None, np.asarray(state["uniform_response"]))
+        if "loop_acceleration" in state:
+            self.last_acceleration = (int(state["loop_acceleration_step"]), np.asarray(state["loop_acceleration"]))
 
     def _pinned_particle(self, geom):
         """The particle sph.pressure.assemble pins (p = 0) when no particle has a known
@@ -318,13 +328,21 @@ class Stepper:
         u.reshape(-1)[entries] = x[m:] * (self.dx / dt)
         return r, u
 
-    def _predicted_positions(self, r_n, u_n, dt):
-        """Where the implicit loop starts: the forward-Euler positions r^n + dt u^n of
-        the fluid, kept dx/2 off the walls (an O(dt^2) guess of r^{n+1}, where r^n is
-        O(dt) off). The first pass's classification (free surface, dry and contact
-        walls), kept over the loop, is then the one at about the new positions."""
-        free = np.where(self.fluid[:, None], r_n + dt * u_n, r_n)
+    def _predicted_positions(self, r_n, u_n, dt, a=None):
+        """Where the implicit loop starts: the Taylor positions r^n + dt u^n + dt^2 a / 2
+        of the fluid, kept dx/2 off the walls, with a the acceleration over the last
+        step (an O(dt^3) guess of r^{n+1}; O(dt^2) with a = None, the first step). The
+        first pass's classification (free surface, dry and contact walls), kept over
+        the loop, is then the one at about the new positions."""
+        step = dt * u_n if a is None else dt * u_n + (0.5 * dt * dt) * a
+        free = np.where(self.fluid[:, None], r_n + step, r_n)
         return limit_to_walls(r_n, free, self.walls, self.margin)
+
+    def _loop_acceleration(self, state):
+        """The acceleration the implicit loop of the step from ``state`` starts from:
+        the one over the step that ended at it, if that step was accepted."""
+        last = self.last_acceleration
+        return last[1] if last is not None and last[0] == state.step else None
 
     def step(self, state, dt, geom=None):
         """Advance ``state`` by dt; ``geom`` is the geometry at state.positions if known.
@@ -339,7 +357,7 @@ class Stepper:
         r_n, u_n, p_n = state.positions, state.velocity, state.pressure
         r_k, u_k, p_k = r_n, u_n, p_n
         if self.implicit:  # (``geom``, at r^n, does not serve the first pass)
-            r_k, geom = self._predicted_positions(r_n, u_n, dt), None
+            r_k, geom = self._predicted_positions(r_n, u_n, dt, self._loop_acceleration(state)), None
         guess = p_n
         t_geom = 0.0
         gmres = 0
@@ -391,8 +409,9 @@ class Stepper:
         # seconds: the loop's geometries and the rest of its iterations (the passes,
         # their mixing and convergence tests), and the closing geometry at r^{n+1}
         # with its divergence (once a step)
+        a = np.where(self.fluid[:, None], (u_k - u_n) / dt, 0.0) if self.implicit else None
         report = StepReport(dt, k, change, gmres, div, geom_new,
-                            {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0})
+                            {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0}, a)
         self.thread_choice.record(threads, time.perf_counter() - t_step, k)
         return new, report
 
@@ -411,7 +430,10 @@ class Stepper:
     def after_step(self, state, report, dt):
         """(the state after the step's shift, the geometry the next step can start
         from): the step's own geometry, unless :meth:`shift` moved the particles
-        after it was built (then None, and the next step builds one)."""
+        after it was built (then None, and the next step builds one). The step is
+        accepted: its acceleration starts the next step's implicit loop."""
+        if report.acceleration is not None:
+            self.last_acceleration = (state.step, report.acceleration)
         if self.shifts:
             return self._shifted(state, report.geometry, dt), None
         return state, report.geometry

@@ -132,6 +132,33 @@ def test_an_error_in_a_step_keeps_the_outputs_and_a_checkpoint_that_resumes(tmp_
         assert np.array_equal(ma.point_data["pressure"], mb.point_data["pressure"])
 
 
+def test_ctrl_c_inside_compiled_code_is_an_interrupt(tmp_path, monkeypatch):
+    # a KeyboardInterrupt that arrives while a numba function runs comes out of it as
+    # a SystemError raised from the interrupt: the run stops as interrupted (exit code
+    # 130), with the checkpoint of its last step, not as a failure
+    import sph.stepping as stepping
+    from sph.output import load_checkpoint
+
+    original = stepping.Stepper.step
+
+    def step(self, state, dt, geom=None):
+        if state.step == 4:
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt as interrupt:
+                raise SystemError("CPUDispatcher(<function _moments>) returned a result with an exception set") \
+                    from interrupt
+        return original(self, state, dt, geom)
+
+    monkeypatch.setattr(stepping.Stepper, "step", step)
+    out = tmp_path / "run"
+    code = main(["run", SCENE, "--out", str(out), *COARSE, "--set", "output.interval=0.001",
+                 "--set", "numerics.end_time=0.01", "--quiet"])
+    summary = json.loads((out / "summary.json").read_text())
+    assert code == 130 and summary["status"] == "interrupted", summary["message"]
+    assert summary["steps"] == 4 and load_checkpoint(out)["step"] == 4
+
+
 def test_an_error_while_writing_a_step_outputs_is_reported_as_such(tmp_path, monkeypatch):
     # a frame that cannot be written (a full disk): the summary says so, the frames
     # written before it stay readable, and no checkpoint of the half-written step is made
