@@ -304,7 +304,7 @@ def write_report(base, docs):
               "  sensor, at the foot of the wall, within a height of about the incoming depth.",
               *zhou_timing_lines(base),
               "  PySPH's SISPH on the same scene and particles (docs/performance.md, \"Against",
-              "  PySPH\") reads the same: its front reaches the gauges and the wall 0.04-0.17",
+              "  PySPH\") reads the same: its front reaches the gauges and the wall 0.03-0.12",
               "  before this solver's, its sensor rises at 2.97-3.12 with a first peak of",
               "  0.47 rho g H, and its reflected bore reaches H1 later (T = 6.0 at dx = 0.0118 m).",
               "  Both codes' fronts pass H2 at T = 1.49-1.56, where the record's H2 wets at 1.29.",
