@@ -309,7 +309,7 @@ def write_report(base, docs):
               "  0.47 rho g H, and its reflected bore reaches H1 later (T = 6.0 at dx = 0.0118 m).",
               "  Both codes' fronts pass H2 at T = 1.49-1.56, where the record's H2 wets at 1.29.",
               "  PySPH's weakly compressible EDAC scheme rises at 3.01 too (dx = 0.02 m), and neither",
-              "  code's rise moves towards the record's at dx = 0.01 m (3.23 PySPH, 3.02 here).",
+              "  code's rise moves towards the record's at dx = 0.01 m (3.23 PySPH, 2.88 here).",
               "- **Completion.** The completed column counts the ensemble members that reached the",
               "  end time; a member that stopped is listed under its table with its cause.", ""]
     lines += ["## Martin & Moyce 1952: collapse of a column on a dry bed", "",
