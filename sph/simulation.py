@@ -236,11 +236,12 @@ def _interrupted(exc):
     """Whether ``exc`` is a Ctrl-C: a KeyboardInterrupt that arrives inside a compiled
     (numba) function comes out as a SystemError ("returned a result with an exception
     set") raised from it."""
-    seen = exc
-    while seen is not None:
-        if isinstance(seen, KeyboardInterrupt):
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
             return True
-        seen = seen.__cause__ or seen.__context__
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
     return False
 
 
@@ -393,9 +394,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             message = f"stopped after {steps_this_call} steps (--steps)"
     except RunDiverged as e:
         status, message = f"diverged: {e.cause}", str(e)
-    except KeyboardInterrupt:
-        status, message = "interrupted", f"interrupted at step {state.step}, t = {state.time:.6g} s"
-    except Exception as exc:  # noqa: BLE001 - any other error: keep what the run wrote, then raise it
+    except (KeyboardInterrupt, Exception) as exc:  # noqa: BLE001 - keep what the run wrote; raise an error
         if _interrupted(exc):
             status, message = "interrupted", f"interrupted at step {state.step}, t = {state.time:.6g} s"
         else:
