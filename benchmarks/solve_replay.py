@@ -38,6 +38,7 @@ Policy keys (unset keys keep the solver's defaults):
     changed_max=N      sph.pressure.CHANGED_ROWS_MAX
     changed_tol=X      sph.pressure.CHANGED_ROW_TOLERANCE
     rtol=X             the relative tolerance instead of the captured one
+    precision=32|64    the LU and ILU factors' precision (sph.pressure.FACTOR_DTYPE: 32)
 """
 import argparse
 import importlib.util
@@ -58,7 +59,7 @@ import sph.pressure as pressure
 
 ILU_DEFAULTS = {"drop_tol": 1e-4, "fill_factor": 10.0, "permc": "MMD_AT_PLUS_A"}
 KEYS = {"preconditioner": str, "rebuild": int, "drop_tol": float, "fill_factor": float, "permc": str, "correct": int,
-        "changed_max": int, "changed_tol": float, "rtol": float}
+        "changed_max": int, "changed_tol": float, "rtol": float, "precision": int}
 
 
 ORDERINGS = ("NATURAL", "MMD_ATA", "MMD_AT_PLUS_A", "COLAMD")  # SuperLU's permc_spec
@@ -151,7 +152,8 @@ def load_systems(path):
 def policy_in_force(settings):
     """Set the rebuild threshold, the ILU options and the changed-row selection of a
     policy in sph.pressure; restore them after, whatever happens."""
-    saved = {name: getattr(pressure, name) for name in ("REBUILD_APPLICATIONS", "_preconditioner", "changed_rows")}
+    saved = {name: getattr(pressure, name)
+             for name in ("REBUILD_APPLICATIONS", "_preconditioner", "changed_rows", "FACTOR_DTYPE")}
     ilu = {k: settings.get(k, v) for k, v in ILU_DEFAULTS.items()}
     original, original_rows = saved["_preconditioner"], saved["changed_rows"]
     tolerance = settings.get("changed_tol", pressure.CHANGED_ROW_TOLERANCE)
@@ -160,12 +162,15 @@ def policy_in_force(settings):
     def preconditioner(A, kind):
         if kind != "ilu":
             return original(A, kind)
-        f = spla.spilu(A.tocsc(), drop_tol=ilu["drop_tol"], fill_factor=ilu["fill_factor"], permc_spec=ilu["permc"])
-        return spla.LinearOperator(A.shape, f.solve, dtype=np.float64)
+        f = spla.spilu(A.astype(pressure.FACTOR_DTYPE).tocsc(), drop_tol=ilu["drop_tol"],
+                       fill_factor=ilu["fill_factor"], permc_spec=ilu["permc"])
+        return pressure._factor_operator(f)
 
     try:
         pressure._preconditioner = preconditioner
         pressure.changed_rows = lambda A0, A: original_rows(A0, A, tolerance=tolerance, most=most)
+        if "precision" in settings:
+            pressure.FACTOR_DTYPE = {32: np.float32, 64: np.float64}[settings["precision"]]
         if "rebuild" in settings:
             pressure.REBUILD_APPLICATIONS = settings["rebuild"]
         yield

@@ -277,10 +277,22 @@ def corrected(M, A, rows):
     return spla.LinearOperator(A.shape, apply, dtype=np.float64)
 
 
+# The LU and ILU factors are built and applied in single precision, the Krylov
+# iteration runs in double. A preconditioner needs no more: on captured Zhou systems
+# (5,646 unknowns) a kept single-precision factor takes the applications a double one
+# takes to any tolerance from 1e-6 to 1e-12 (a fresh one one or two more below 1e-7,
+# where its round-off shows), and it builds in 0.8 and applies in 0.65 of the time.
+FACTOR_DTYPE = np.float32
+
+
 def _factor_operator(f):
-    """A SuperLU factor as a preconditioner, the factor kept as ``.factor`` (its fill
-    for benchmarks/solve_replay.py)."""
-    op = spla.LinearOperator(f.shape, f.solve, dtype=np.float64)  # (no dtype: SciPy probes with a solve)
+    """A SuperLU factor as a preconditioner in double precision (the factor's own
+    precision inside), the factor kept as ``.factor`` (its fill for
+    benchmarks/solve_replay.py)."""
+    def apply(v):
+        return f.solve(np.asarray(v, dtype=f.L.dtype)).astype(np.float64)
+
+    op = spla.LinearOperator(f.shape, apply, dtype=np.float64)  # (no dtype: SciPy probes with a solve)
     op.factor = f
     return op
 
@@ -289,7 +301,7 @@ def _preconditioner(A, kind):
     if kind == "ilu":
         # minimum degree on A^T + A: 2-3 times cheaper to factor than COLAMD here, and
         # a better preconditioner (benchmarks/pressure.py)
-        ilu = spla.spilu(A.tocsc(), drop_tol=1e-4, fill_factor=10, permc_spec="MMD_AT_PLUS_A")
+        ilu = spla.spilu(A.astype(FACTOR_DTYPE).tocsc(), drop_tol=1e-4, fill_factor=10, permc_spec="MMD_AT_PLUS_A")
         return _factor_operator(ilu)
     if kind == "lu":
         # the complete factor, in SuperLU's symmetric mode: the minimum-degree order of
@@ -300,7 +312,7 @@ def _preconditioner(A, kind):
         # (not in square domains, where it also takes twice the ILU's memory), and a
         # fresh factor solves in one application
         try:
-            lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+            lu = spla.splu(A.astype(FACTOR_DTYPE).tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
                            options={"SymmetricMode": True})
         except MemoryError:
             warnings.warn(f"no memory for the complete LU factor of {A.shape[0]} unknowns: this "

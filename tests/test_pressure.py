@@ -143,17 +143,30 @@ def test_preconditioners_agree_with_the_direct_solve(preconditioner):
     np.testing.assert_allclose(p, p_direct, atol=1e-6 * np.abs(p_direct).max())
 
 
-def test_a_fresh_complete_factor_solves_in_one_application():
-    # "lu" is the whole LU factor: its first application is the solution (to
-    # round-off), so BiCGSTAB stops after it
-    _, _, _, info = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025, preconditioner="lu")
-    assert info.iterations == 1 and info.residual <= 1e-12
+def test_a_fresh_complete_factor_solves_to_single_precision_in_one_application():
+    # "lu" is the whole LU factor, built in single precision: its first application
+    # is the solution to single-precision round-off, so BiCGSTAB stops after it at a
+    # tolerance of 1e-5, and the Krylov iteration, in double, takes it to 1e-12 in
+    # two applications more
+    import sph.pressure as pressure
+
+    ps, geom, _, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025)
+    dt = 1e-3
+    u_star = np.where(geom.dry[:, None], 0.0, dt * np.array([0.0, -G]))
+    rhs = pressure.pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt, (0.0, -G))
+    A, b, _ = pressure.assemble(geom, ps.kind, ps.normals, rhs)
+    assert pressure._preconditioner(A, "lu").factor.L.dtype == np.float32
+    _, loose = solve_system(A, b, preconditioner="lu", rtol=1e-5)
+    _, tight = solve_system(A, b, preconditioner="lu", rtol=1e-12)
+    assert loose.iterations == 1 and loose.residual <= 1e-5
+    assert tight.iterations <= 3 and tight.residual <= 1e-12
 
 
 def test_the_complete_factor_exchanges_rows_where_a_diagonal_pivot_is_tiny():
     # symmetric mode keeps the diagonal pivots, but not one far below its column:
     # the leaf (eliminated first by minimum degree) has a 1e-14 diagonal; taking it as
-    # the pivot loses about 1e-3 of the solution, the threshold exchange keeps round-off
+    # the pivot loses about 1e-1 of the solution, the threshold exchange keeps the
+    # factor's single-precision round-off
     from sph.pressure import _preconditioner
 
     n = 8
@@ -163,7 +176,7 @@ def test_the_complete_factor_exchanges_rows_where_a_diagonal_pivot_is_tiny():
     A = sp.csr_matrix(M)
     b = np.arange(1.0, n + 1.0)
     x = _preconditioner(A, "lu").matvec(b)
-    assert np.linalg.norm(A @ x - b) <= 1e-12 * np.linalg.norm(b)
+    assert np.linalg.norm(A @ x - b) <= 1e-6 * np.linalg.norm(b)
 
 
 def test_the_complete_factor_out_of_memory_falls_back_to_the_ilu(monkeypatch):
