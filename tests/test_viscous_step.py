@@ -167,8 +167,10 @@ def test_viscous_step_scene_key():
 
 def _fixed_point(viscous_step, dt, passes=400):
     """Repeat one pass at fixed positions until u and p stop changing: a steady state
-    of the step at this dt (the wall guard off: it depends on dt)."""
-    scene, ps, st, geom, psi = setup({"wall_guard": False}, disorder=0.1, seed=7, viscous_step=viscous_step)
+    of the step at this dt (the wall guard off: it depends on dt; each pressure solve
+    to round-off, so that the fixed point is the discrete equations')."""
+    scene, ps, st, geom, psi = setup({"wall_guard": False}, disorder=0.1, seed=7, viscous_step=viscous_step,
+                                     solver_tolerance=1e-12)
     u, p = st.u_wall.copy(), np.zeros(ps.n)
     for _ in range(passes):
         p_new, u_new, _, _ = st._pass(geom, ps.positions, u, u, p, dt)
