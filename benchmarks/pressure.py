@@ -46,7 +46,7 @@ def main():
         t_asm, (A, b, _) = median_time(lambda: assemble(geom, ps.kind, ps.normals, rhs), args.repeats)
         for pre in args.preconditioners:
             if pre == "jacobi" and A.shape[0] > 20_000:
-                print(f"| {ps.fluid.sum()} | {A.shape[0]} | | | jacobi | | | skipped (1800 iterations at 10^4) |")
+                print(f"| {ps.fluid.sum()} | {A.shape[0]} | | | jacobi | | | skipped above 20,000 unknowns |")
                 continue
             infos = [solve_system(A, b, preconditioner=pre)[1] for _ in range(args.repeats)]
             setup = np.median([i.seconds_setup for i in infos])
