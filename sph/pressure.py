@@ -289,8 +289,10 @@ def _factor_operator(f):
     """A SuperLU factor as a preconditioner in double precision (the factor's own
     precision inside), the factor kept as ``.factor`` (its fill for
     benchmarks/solve_replay.py)."""
+    dtype = f.L.dtype  # (once: SuperLU builds L anew, a copy of the factor, at every access)
+
     def apply(v):
-        return f.solve(np.asarray(v, dtype=f.L.dtype)).astype(np.float64)
+        return f.solve(np.asarray(v, dtype=dtype)).astype(np.float64)
 
     op = spla.LinearOperator(f.shape, apply, dtype=np.float64)  # (no dtype: SciPy probes with a solve)
     op.factor = f
@@ -310,7 +312,7 @@ def _preconditioner(A, kind):
         # The symmetric structure makes it 2.6x cheaper to build than with partial
         # pivoting, 1.6x cheaper than the ILU above on the Zhou and strip-tank systems
         # (not in square domains, where it also takes twice the ILU's memory), and a
-        # fresh factor solves in one application
+        # fresh factor solves to single-precision round-off in one application
         try:
             lu = spla.splu(A.astype(FACTOR_DTYPE).tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
                            options={"SymmetricMode": True})

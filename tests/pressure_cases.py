@@ -8,6 +8,13 @@ from sph.pressure import pressure_rhs, solve_pressure
 RHO, G = 1000.0, 9.81
 
 
+def first_step_rhs(ps, geom, dt=1e-3):
+    """The pressure right-hand side of a first step from rest: u* = g dt at every fluid
+    and wet wall particle."""
+    u_star = np.where(geom.dry[:, None], 0.0, dt * np.array([0.0, -G]))
+    return pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt, (0.0, -G))
+
+
 def first_step(length, height, water, dx, h_over_dx=2.5, scheme="consistent", weight="paper",
                surface_distance=None, boundary_gradient="quadratic", preconditioner="lu", dt=1e-3):
     """Particles, geometry, pressure and solve info of a first step from rest:
@@ -16,8 +23,7 @@ def first_step(length, height, water, dx, h_over_dx=2.5, scheme="consistent", we
     params = GeometryParams(h=h_over_dx * dx, h_over_dx=h_over_dx, scheme=scheme, weight=weight,
                             boundary_gradient=boundary_gradient)
     geom = build_geometry(ps.positions, ps.kind, ps.volumes, ps.normals, params)
-    u_star = np.where(geom.dry[:, None], 0.0, dt * np.array([0.0, -G]))
-    rhs = pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt, (0.0, -G))
+    rhs = first_step_rhs(ps, geom, dt)
     p, info = solve_pressure(geom, ps.kind, ps.normals, rhs, preconditioner=preconditioner,
                              surface_distance=None if surface_distance is None else surface_distance * dx)
     return ps, geom, p, info

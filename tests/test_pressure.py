@@ -4,7 +4,7 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numba import njit
-from pressure_cases import RHO, G, dam_break_error, first_step
+from pressure_cases import RHO, G, dam_break_error, first_step, first_step_rhs
 
 from fem_reference.poisson import dam_break_reference
 from sph.geometry import GeometryParams, build_geometry
@@ -15,7 +15,6 @@ from sph.pressure import (
     _preconditioner,
     assemble,
     new_step,
-    pressure_rhs,
     solve_pressure,
     solve_system,
 )
@@ -151,10 +150,7 @@ def test_a_fresh_complete_factor_solves_to_single_precision_in_one_application()
     import sph.pressure as pressure
 
     ps, geom, _, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025)
-    dt = 1e-3
-    u_star = np.where(geom.dry[:, None], 0.0, dt * np.array([0.0, -G]))
-    rhs = pressure.pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt, (0.0, -G))
-    A, b, _ = pressure.assemble(geom, ps.kind, ps.normals, rhs)
+    A, b, _ = pressure.assemble(geom, ps.kind, ps.normals, first_step_rhs(ps, geom))
     assert pressure._preconditioner(A, "lu").factor.L.dtype == np.float32
     _, loose = solve_system(A, b, preconditioner="lu", rtol=1e-5)
     _, tight = solve_system(A, b, preconditioner="lu", rtol=1e-12)
@@ -232,15 +228,10 @@ def test_a_solve_that_does_not_converge_is_an_error():
         solve_system(A, b, preconditioner="jacobi", rtol=1e-14, maxiter=1)
 
 
-def _column_rhs(ps, geom, dt=1e-3):
-    u_star = np.where(geom.dry[:, None], 0.0, dt * np.array([0.0, -G]))
-    return pressure_rhs(geom, ps.kind, ps.normals, u_star, np.zeros_like(u_star), RHO, dt, (0.0, -G))
-
-
 def test_full_system_has_the_reduced_solution_and_exact_known_rows():
     # one row per particle (known rows the identity) solves the same problem
     ps, geom, p, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025)
-    rhs = _column_rhs(ps, geom)
+    rhs = first_step_rhs(ps, geom)
     A, b, unknown = assemble(geom, ps.kind, ps.normals, rhs, full=True)
     assert A.shape == (ps.n, ps.n)
     assert np.array_equal(unknown[unknown >= 0], np.nonzero(unknown >= 0)[0])  # numbered like the particles
@@ -257,12 +248,12 @@ def test_a_preconditioner_kept_from_an_earlier_geometry_still_solves_to_toleranc
     # the first geometry serves the second one, or is rebuilt, never a wrong answer
     ps, geom, _, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025)
     reuse = {}
-    solve_pressure(geom, ps.kind, ps.normals, _column_rhs(ps, geom), preconditioner=kind, reuse=reuse)
+    solve_pressure(geom, ps.kind, ps.normals, first_step_rhs(ps, geom), preconditioner=kind, reuse=reuse)
     rng = np.random.default_rng(3)
     moved = ps.positions + np.where(ps.kind[:, None] == FLUID, 0.1 * 0.025 * rng.standard_normal((ps.n, 2)), 0.0)
     params = GeometryParams(h=2.5 * 0.025, h_over_dx=2.5)
     geom2 = build_geometry(moved, ps.kind, ps.volumes, ps.normals, params)
-    rhs2 = _column_rhs(ps, geom2)
+    rhs2 = first_step_rhs(ps, geom2)
     p_direct, _ = solve_pressure(geom2, ps.kind, ps.normals, rhs2, preconditioner="direct")
     p_kept, info = solve_pressure(geom2, ps.kind, ps.normals, rhs2, preconditioner=kind, reuse=reuse)
     assert reuse["builds"] == 1 and info.residual <= 1e-8 and info.iterations > 1  # the acceptance bound
@@ -285,14 +276,14 @@ def test_the_solves_of_a_step_share_one_changed_row_correction():
     for another factor, the next solve builds its own."""
     ps, geom, _, _ = first_step(2.0, 1.0, [((0.0, 0.5), (0.0, 0.5))], 0.025)
     reuse = {}
-    solve_pressure(geom, ps.kind, ps.normals, _column_rhs(ps, geom), reuse=reuse)  # builds the factor
+    solve_pressure(geom, ps.kind, ps.normals, first_step_rhs(ps, geom), reuse=reuse)  # builds the factor
     rng = np.random.default_rng(4)
     params = GeometryParams(h=2.5 * 0.025, h_over_dx=2.5)
 
     def moved_system(scale):
         r = ps.positions + np.where(ps.kind[:, None] == FLUID, scale * 0.025 * rng.standard_normal((ps.n, 2)), 0.0)
         g = build_geometry(r, ps.kind, ps.volumes, ps.normals, params)
-        return assemble(g, ps.kind, ps.normals, _column_rhs(ps, g), full=True)[:2]
+        return assemble(g, ps.kind, ps.normals, first_step_rhs(ps, g), full=True)[:2]
 
     (A1, b1), (A2, b2) = moved_system(0.05), moved_system(0.05)
     new_step(reuse)
