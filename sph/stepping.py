@@ -65,8 +65,8 @@ class StepReport:
     iterations: int
     pressure_change: float  # last max|p^{k+1} - p^k| / (rho g H)
     gmres_iterations: int  # summed over the passes
-    divergence: np.ndarray  # D(u^{n+1}) at r^{n+1}, before shifting
-    geometry: object  # at r^{n+1}, the same
+    divergence: np.ndarray  # D(u^{n+1}) with ``geometry``, before shifting
+    geometry: object  # at r^{n+1} (implicit: the last pass's, converged onto it)
     seconds: dict  # the loop's "geometry" and the rest of it ("pass": passes, mixing, tests); "closing": at r^{n+1}
     acceleration: np.ndarray = None  # (u^{n+1} - u^n)/dt of the fluid (0 on the walls); implicit scheme only
 
@@ -381,7 +381,7 @@ class Stepper:
             guess = p_t
             t_geom += t1 - t0
             gmres += info.iterations
-            geom = None
+            last, geom = geom, None
             if not self.implicit:
                 r_k, u_k, p_k = r_t, u_t, p_t
                 break
@@ -404,11 +404,14 @@ class Stepper:
         t_loop = time.perf_counter() - t_loop  # the passes with their mixing and convergence tests
         new = State(r_k, u_k, p_k, state.time + dt, state.step + 1)
         t0 = time.perf_counter()
-        geom_new = self.geometry(new.positions)
+        # the step's geometry: for the implicit loop its last pass's, at the positions
+        # that pass started from, which the loop has converged onto r^{n+1}; after the
+        # explicit projection, one at r^{n+1}
+        geom_new = last if self.implicit else self.geometry(new.positions)
         div = geom_new.ops.divergence(new.velocity)
         # seconds: the loop's geometries and the rest of its iterations (the passes,
         # their mixing and convergence tests), and the closing geometry at r^{n+1}
-        # with its divergence (once a step)
+        # (explicit scheme) with the divergence (once a step)
         a = np.where(self.fluid[:, None], (u_k - u_n) / dt, 0.0) if self.implicit else None
         report = StepReport(dt, k, change, gmres, div, geom_new,
                             {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0}, a)
