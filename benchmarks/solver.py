@@ -25,8 +25,9 @@ column several times its application cost. Still water converges in one iteratio
 step, so the total is a whole step's cost; "of which the loop" is the implicit loop
 alone (its geometries and passes, StepReport.seconds, with the geometry a step is
 handed where no shift came between): the iterations themselves. The rest of a step
-comes once a step whatever its iterations: the closing geometry at r^{n+1} (the
-divergence, and the shift's geometry), the shift and the time step.
+comes once a step whatever its iterations: the divergence diagnostic, the shift and
+the time step, and after the explicit projection the closing geometry at r^{n+1} (the
+implicit step ends on its last pass's geometry).
 
 Table 3 (--compare): settings side by side, each from the same developed state,
 alternating, medians: how one change was measured (docs/performance.md).
@@ -163,7 +164,8 @@ def measure(scene, steps, warmup=100):
     return {"fluid": int(st.fluid.sum()), "all": ps.n, "steps": steps, "iterations": its / steps,
             "ms_per_iteration": per_it, "us_per_particle_iteration": 1e6 * wall / its / ps.n,
             # the implicit loop alone (its geometries and passes: the iterations themselves);
-            # the rest of a step is its closing geometry at r^{n+1}, the shift and the time step
+            # the rest of a step is its divergence, the shift, the time step and (explicit
+            # scheme) the closing geometry at r^{n+1}
             "loop_us_per_particle_iteration": 1e6 * sum(loop) / its / ps.n if loop else float("nan"),
             "wall_per_sim_s": wall / sim, "threads": st.threads, "t_start": s.time - sim,
             "builds_per_step": builds / steps}

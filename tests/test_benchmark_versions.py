@@ -39,8 +39,8 @@ def test_versions_runs_each_tree_and_compares_their_final_states(tmp_path, capsy
 
 def test_measure_splits_the_implicit_loop_from_the_rest_of_the_step():
     """The loop column (the loop's geometries and passes, StepReport.seconds) is a part
-    of the whole step: positive, and below it by at least the closing geometry, which
-    every step builds once (timed by the step itself)."""
+    of the whole step: positive, and below it by at least the step's closing part (its
+    divergence diagnostic, timed by the step itself)."""
     bench = load_solver_benchmark()
     from sph.scene import load_scene
 

@@ -1,4 +1,4 @@
-"""The particle shift after a step, with the geometry at the step's new positions
+"""The particle shift after a step, with the geometry of the step (at its new positions)
 (Stepper.after_step), and the shift's keys."""
 from pathlib import Path
 
@@ -78,3 +78,28 @@ def test_the_shift_is_tangential_at_the_free_surface_but_pushes_close_pairs_apar
     alone = far[np.sort(gaps, axis=1)[:, 1] > CLOSE_PAIR * dx]
     assert alone.size >= 7 and np.all(dr[alone, 1] == 0)  # no close neighbour: tangential
     assert np.any(dr[alone, 0] != 0)
+
+
+def test_the_implicit_step_ends_on_the_geometry_its_loop_converged_on():
+    """The implicit step hands its last pass's geometry to the shift and the divergence
+    diagnostic instead of building one at r^{n+1}: the loop has converged, so its pair
+    distances are those at r^{n+1} to a hundredth of dx, and the mean |D(u^{n+1})| it
+    gives lies within 1% of a fresh geometry's at r^{n+1}, over 60 steps of a dam break."""
+    scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[f"numerics.dx={A / 10}"])
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    assert st.implicit
+    s, geom = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n)), None
+    dx = scene.numerics.dx
+    for _ in range(60):
+        dt = st.time_step(s)
+        new, rep = st.step(s, dt, geom)
+        nb = rep.geometry.nb
+        i = np.repeat(np.arange(nb.n), nb.counts())
+        r_new = np.linalg.norm(new.positions[i] - new.positions[nb.indices], axis=1)
+        assert np.max(np.abs(r_new - nb.r)) < 0.01 * dx
+        fresh = st.geometry(new.positions).ops.divergence(new.velocity)
+        rows = st.fluid & np.isfinite(fresh) & np.isfinite(rep.divergence)
+        ratio = np.mean(np.abs(rep.divergence[rows])) / np.mean(np.abs(fresh[rows]))
+        assert abs(ratio - 1.0) < 0.01, ratio
+        s, geom = st.after_step(new, rep, dt)
