@@ -213,7 +213,7 @@ def main():
             "at Courant numbers up to 1, where Zhou's impact stops explicit runs above 0.1. The",
             "defaults are set on the validation matrix (docs/validation.md, docs/performance.md),",
             "and the cheapest settings below hold for this column only.", "",
-            "Regenerate: `bash docs/sweeps/run.sh` (runs in `runs/sweeps/`, resumable; about 20",
+            "Regenerate: `bash docs/sweeps/run.sh` (runs in `runs/sweeps/`, resumable; 10-20",
             "minutes on 2 cores), then `python docs/sweeps/report.py`.", "",
             "## Stability", ""]
     for name, by, label in (

@@ -289,8 +289,8 @@ def write_report(base, docs):
         f"({', '.join(f'{c} dx = {dx}' for c, dx in paper.items())}).",
         "Cells give the median / the worst member over the completed runs. Wall-clock: one thread",
         "each, two runs at a time on a 2-core machine.", "",
-        "Regenerate: `python docs/validation/run.py` (runs in `runs/validation/`, resumable; about",
-        "an hour on 2 cores), or `--report-only` to rebuild this page from existing runs.", ""]
+        "Regenerate: `python docs/validation/run.py` (runs in `runs/validation/`, resumable; 20-40",
+        "minutes on 2 cores), or `--report-only` to rebuild this page from existing runs.", ""]
     lines += ["## What the tables show", "",
               "- **Martin & Moyce.** The fronts lead the measurements, as an instant release on a",
               "  frictionless bed should: the experiment's gate took time to lift, and its bed had",
