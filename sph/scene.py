@@ -56,8 +56,8 @@ Scene file layout and defaults (``required`` keys have no default)::
     min_dt = 1.0e-8                     # > 0, <= max_dt: a run whose dt falls below stops
     threads = 0                         # integer >= 0: numba threads; 0: the faster of one thread
                                         # and every core, as the run measures it
-    neighbour_skin = <by scheme>        # [0, 5] dx: Verlet-list skin (the same lists at any
-                                        # value); absent: 0.5 implicit, 1.0 explicit
+    neighbour_skin = 1.0                # [0, 5] dx: Verlet-list skin (the same lists at any
+                                        # value)
     solver_tolerance = <by scheme>      # (0, 1e-3]: relative residual of every pressure solve;
                                         # absent: 1e-3 x numerics.tolerance (1e-6) implicit,
                                         # 1e-6 explicit
@@ -226,11 +226,10 @@ DEFAULT_SHIFTING = {"implicit": 0.08, "explicit": 0.10}
 #: in p of about 1e-6 of the largest p, far below the discretisation's (docs/pressure.md).
 SOLVE_OF_LOOP_TOLERANCE = 1.0e-3
 EXPLICIT_SOLVER_TOLERANCE = 1.0e-6
-#: Verlet skins [dx]: the implicit passes of a step share one search (0.5 fastest for
-#: Anderson); an explicit step at C = 0.3 moves particles past a 0.5 skin's dx/4 in
-#: most steps (1.0: 3-6% faster per step at C = 0.2-0.3, 2% slower at C = 0.05, where
-#: skin 0 is 11% slower)
-NEIGHBOUR_SKIN = {"implicit": 0.5, "explicit": 1.0}
+#: Verlet skin [dx], both schemes: the candidates serve until a particle has moved dx/2,
+#: about two steps of the fastest particle at C = 0.25 (benchmarks/solver.py --compare:
+#: 1.5-4.5% faster per step than 0.5 on the Zhou, Koshizuka & Oka and still-tank scenes)
+NEIGHBOUR_SKIN = 1.0
 #: Default output interval as a fraction of numerics.end_time.
 DEFAULT_OUTPUTS_PER_RUN = 100
 #: Fewest particles across each side of a water rectangle.
@@ -342,7 +341,7 @@ class Numerics:
     acceleration: str = "anderson"
     projections: int = 1
     viscous_step: str = "explicit"
-    neighbour_skin: float = 0.5
+    neighbour_skin: float = NEIGHBOUR_SKIN
     solver_tolerance: float = 1.0e-6
 
     @property
@@ -760,7 +759,7 @@ def _parse_numerics(t: _Table) -> Numerics:
     acceleration = t.choice("acceleration", ACCELERATIONS, "anderson")
     projections = t.integer("projections", 1, lo=1)
     viscous_step = t.choice("viscous_step", VISCOUS_STEPS, "explicit")
-    neighbour_skin = t.number("neighbour_skin", NEIGHBOUR_SKIN[scheme], lo=0.0, hi=5.0)
+    neighbour_skin = t.number("neighbour_skin", NEIGHBOUR_SKIN, lo=0.0, hi=5.0)
     solver_tolerance = t.number("solver_tolerance", _default_solver_tolerance(scheme, tolerance),
                                 lo=0.0, hi=1.0e-3, lo_open=True)
     return Numerics(dx=dx, end_time=end_time, h_over_dx=h_over_dx, scheme=scheme,

@@ -253,7 +253,7 @@ def test_minimal_scene_defaults():
     assert n.courant == 0.25 and n.tolerance == 1e-3 and n.max_iterations == 50
     assert n.relaxation == Relaxation(pressure=0.3, velocity=0.4, position=0.4)
     assert n.startup_length is None and n.max_dt is None and n.min_dt == 1e-8 and n.threads == 0
-    assert n.neighbour_skin == 0.5 and n.solver_tolerance == pytest.approx(1e-6)
+    assert n.neighbour_skin == 1.0 and n.solver_tolerance == pytest.approx(1e-6)
     p = s.physics
     assert (p.artificial_viscosity, p.turbulence, p.shifting) == (0.2, "none", 0.08)
     assert (p.smagorinsky, p.blending, p.wall_guard) == (0.10, 0.08, True)
@@ -269,7 +269,7 @@ def test_explicit_scheme_defaults():
     s = parse_scene(raw)
     assert s.numerics.courant == 0.1
     assert s.physics.shifting == 0.10
-    assert s.numerics.neighbour_skin == 1.0  # (0.5 implicit: test_minimal_scene_defaults)
+    assert s.numerics.neighbour_skin == 1.0  # (as implicit: test_minimal_scene_defaults)
     assert parse_scene(apply_overrides(raw, ["numerics.neighbour_skin=0.5"])).numerics.neighbour_skin == 0.5
 
 
