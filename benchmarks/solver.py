@@ -122,8 +122,9 @@ def phase_timers():
 
 
 def advance(st, s, steps, loop=None):
-    """``steps`` steps as `sph run` takes them: shifted after the step, or the step's
-    geometry carried into the next one where that does not move the particles.
+    """``steps`` steps as `sph run` takes them: a failed step retried with a halved dt
+    (sph.simulation.step_with_retries), shifted after the step, or the step's geometry
+    carried into the next one where that does not move the particles.
     loop: a list to which each step's seconds in its implicit loop (geometries and
     passes, StepReport.seconds) are appended; where the step was given the step
     before's closing geometry (no shift after it), that geometry's time too, since
@@ -131,9 +132,16 @@ def advance(st, s, steps, loop=None):
     its, sim = 0, 0.0
     geom = None
     carried = 0.0
+    try:  # a step retried with a smaller dt where `sph run` retries it
+        from sph.simulation import blow_up_speed, step_with_retries
+    except ImportError:  # (older trees, --versions)
+        blow_up_speed = step_with_retries = None
     for _ in range(steps):
         dt = st.time_step(s)
-        s, rep = st.step(s, dt, geom)
+        if step_with_retries is None:
+            s, rep = st.step(s, dt, geom)
+        else:
+            s, rep, dt, _ = step_with_retries(st, s, dt, geom, blow_up_speed(st.scene), st.scene.numerics.min_dt)
         if loop is not None and "closing" in rep.seconds:  # (older trees do not split it)
             loop.append(rep.seconds["geometry"] + rep.seconds["pass"] + (carried if geom is not None else 0.0))
             carried = rep.seconds["closing"]

@@ -140,6 +140,42 @@ def check_state(stepper, state, speed_limit):
                           f"at ({x[i]:.4g}, {y[i]:.4g})")
 
 
+def blow_up_speed(scene):
+    """The speed above which a state is a blow-up: SPEED_LIMIT_FACTOR times the larger
+    of sqrt(2 g H) and the lid speed (infinite in a scene with neither)."""
+    g_abs = float(np.linalg.norm(scene.fluid.gravity))
+    scale_speed = max(np.sqrt(2 * g_abs * scene.water_height), abs(scene.tank.lid_velocity))
+    return SPEED_LIMIT_FACTOR * scale_speed if scale_speed > 0 else np.inf
+
+
+def step_with_retries(stepper, state, dt, geom, speed_limit, min_dt):
+    """One accepted step from ``state``: (new state, StepReport, the dt taken, retries).
+    A step whose implicit loop or pressure (or viscous) solve fails, or whose new state
+    fails check_state, is taken again with dt/2, up to MAX_RETRIES times and not below
+    min_dt; then RunDiverged, with the cause of the last try."""
+    for retry in range(MAX_RETRIES + 1):
+        last_try = retry == MAX_RETRIES or dt / 2 < min_dt
+        try:
+            new, rep = stepper.step(state, dt, geom)
+        except (IterationError, PressureSolveError, ViscousSolveError) as e:
+            if last_try:
+                cause = ("implicit loop did not converge" if isinstance(e, IterationError)
+                         else "viscous solve failed" if isinstance(e, ViscousSolveError)
+                         else "pressure solve failed")
+                raise RunDiverged(cause, state.step + 1, state.time + dt,
+                                  detail=f"{e} (after {retry} time-step halvings)")
+        else:
+            try:
+                check_state(stepper, new, speed_limit)
+                return new, rep, dt, retry
+            except RunDiverged as e:  # a transient (one particle shot out) or a blow-up
+                if last_try:
+                    detail = f"{e.detail} (after {retry} time-step halvings)" if e.detail else \
+                        f"after {retry} time-step halvings"
+                    raise RunDiverged(e.cause, e.step, e.time, e.particle, detail) from None
+        dt /= 2  # retry the step with half the time step
+
+
 class Progress:
     def __init__(self, end_time, quiet, every=2.0):
         self.end, self.quiet, self.every = end_time, quiet, every
@@ -283,9 +319,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         geom0 = stepper.geometry(state.positions)
         frames.write(0.0, state.positions, frame_data(stepper, state, geom0, None))
         next_out = 1
-    g_abs = float(np.linalg.norm(scene.fluid.gravity))
-    scale_speed = max(np.sqrt(2 * g_abs * scene.water_height), abs(scene.tank.lid_velocity))
-    speed_limit = SPEED_LIMIT_FACTOR * scale_speed if scale_speed > 0 else np.inf
+    speed_limit = blow_up_speed(scene)
 
     scene_record = scene.to_dict()  # in the summary, and in every checkpoint (_check_resume)
 
@@ -337,28 +371,8 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                 raise RunDiverged("time step below numerics.min_dt", state.step, state.time,
                                   detail=f"dt = {dt:.3g} s")
             t_step = time.perf_counter()
-            for retry in range(MAX_RETRIES + 1):
-                last_try = retry == MAX_RETRIES or dt / 2 < scene.numerics.min_dt
-                try:
-                    new, rep = stepper.step(state, dt, geom)
-                except (IterationError, PressureSolveError, ViscousSolveError) as e:
-                    if last_try:
-                        cause = ("implicit loop did not converge" if isinstance(e, IterationError)
-                                 else "viscous solve failed" if isinstance(e, ViscousSolveError)
-                                 else "pressure solve failed")
-                        raise RunDiverged(cause, state.step + 1, state.time + dt,
-                                          detail=f"{e} (after {retry} time-step halvings)")
-                else:
-                    try:
-                        check_state(stepper, new, speed_limit)
-                        break
-                    except RunDiverged as e:  # a transient (one particle shot out) or a blow-up
-                        if last_try:
-                            detail = f"{e.detail} (after {retry} time-step halvings)" if e.detail else \
-                                f"after {retry} time-step halvings"
-                            raise RunDiverged(e.cause, e.step, e.time, e.particle, detail) from None
-                dt /= 2  # retry the step with half the time step
-                stats.retries += 1
+            new, rep, dt, retries = step_with_retries(stepper, state, dt, geom, speed_limit, scene.numerics.min_dt)
+            stats.retries += retries
             breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
             state, geom = stepper.after_step(new, rep, dt)
             t_step = time.perf_counter() - t_step

@@ -59,3 +59,31 @@ def test_measure_splits_the_implicit_loop_from_the_rest_of_the_step():
     wall = time.perf_counter() - t0
     assert set(rep.seconds) == {"geometry", "pass", "closing"}
     assert all(v > 0.0 for v in rep.seconds.values()) and sum(rep.seconds.values()) <= wall
+
+
+def test_the_benchmark_retries_a_failed_step_as_a_run_does(monkeypatch):
+    """benchmarks/solver.py's advance takes a step whose implicit loop fails again at
+    dt/2 (sph.simulation.step_with_retries), as `sph run` does, so a window after such
+    a step can be timed: the step that fails once is taken, at half its dt."""
+    from sph import stepping
+    from sph.particles import scene_particles
+    from sph.scene import load_scene
+    from sph.stepping import IterationError, State, Stepper
+
+    original = stepping.Stepper.step
+    tried = []
+
+    def step(self, state, dt, geom=None):
+        tried.append(dt)
+        if state.step == 2 and len(tried) == 3:  # the first try of the third step
+            raise IterationError("implicit loop did not converge (a test)")
+        return original(self, state, dt, geom)
+
+    monkeypatch.setattr(stepping.Stepper, "step", step)
+    bench = load_solver_benchmark()
+    scene = load_scene(ROOT / "cases" / "martin_moyce_square.toml", overrides=["numerics.dx=0.0057"])
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    s = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n))
+    s, _, _ = bench.advance(st, s, 4)
+    assert s.step == 4 and len(tried) == 5 and tried[3] == 0.5 * tried[2]
