@@ -127,8 +127,8 @@ def advance(st, s, steps, loop=None):
     carried into the next one where that does not move the particles.
     loop: a list to which each step's seconds in its implicit loop (geometries and
     passes, StepReport.seconds) are appended; where the step was given the step
-    before's closing geometry (no shift after it), that geometry's time too, since
-    its first pass ran on it."""
+    before's closing geometry (explicit scheme, no shift after it), that geometry's
+    time too, since its first pass ran on it."""
     its, sim = 0, 0.0
     geom = None
     carried = 0.0

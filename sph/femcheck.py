@@ -198,8 +198,9 @@ class FixedPointAverage:
         self.blocks = []  # [t_start, sum_p, sum_u, count]
 
     def add(self, t, positions, pressure, velocity, geom, fluid):
-        """One sample of a state whose geometry ``geom`` is at ``positions`` (all
-        particles; the fields' wall values enter the gradients)."""
+        """One sample of a state whose geometry ``geom`` is at ``positions`` (the
+        implicit step's: converged onto them; all particles, the fields' wall values
+        enter the gradients)."""
         from scipy.spatial import cKDTree
 
         fluid_index = np.nonzero(fluid)[0]
@@ -255,7 +256,7 @@ def run_to_steady_state(scene, monitor=None, average=None):
         if average is not None:
             if sample_every is None:
                 sample_every = max(1, int(average.block * average.BLOCKS / dt / 100))
-            if s.step % sample_every == 0:  # before Stepper.shift: rep.geometry is at these positions
+            if s.step % sample_every == 0:  # before Stepper.shift: rep.geometry is the step's
                 average.add(s.time, s.positions, s.pressure, s.velocity, rep.geometry, fluid)
         s = st.shift(s, rep.geometry, dt)
         u2 = np.sum(s.velocity[fluid] ** 2, axis=1)

@@ -7,8 +7,8 @@ Outputs in the run folder:
   free_surface, divergence);
 - probes.csv: time and one column per probe, a row every step;
 - diagnostics.csv: per step dt, iterations, GMRES iterations, last pressure
-  change, mean |div u| at the new positions (interior, near walls, near the
-  free surface);
+  change, mean |div u| at the new positions (the step's geometry: interior,
+  near walls, near the free surface);
 - summary.json; checkpoint.npz.
 A run that blows up or is interrupted stops with a message naming the cause, the
 step, the time and the particle, writes a last frame, a checkpoint and the
@@ -51,10 +51,13 @@ class RunFailed(RuntimeError):
 
 
 class RunDiverged(RuntimeError):
-    def __init__(self, cause, step, t, particle=None, detail=""):
+    """A blow-up: its cause, where, and the time-step halvings its step took (retries)."""
+
+    def __init__(self, cause, step, t, particle=None, detail="", retries=0):
         where = f" (particle {particle})" if particle is not None else ""
         super().__init__(f"{cause} at step {step}, t = {t:.6g} s{where}{': ' + detail if detail else ''}")
         self.cause, self.step, self.time, self.particle, self.detail = cause, step, t, particle, detail
+        self.retries = retries
 
 
 @dataclass
@@ -152,7 +155,7 @@ def step_with_retries(stepper, state, dt, geom, speed_limit, min_dt):
     """One accepted step from ``state``: (new state, StepReport, the dt taken, retries).
     A step whose implicit loop or pressure (or viscous) solve fails, or whose new state
     fails check_state, is taken again with dt/2, up to MAX_RETRIES times and not below
-    min_dt; then RunDiverged, with the cause of the last try."""
+    min_dt; then RunDiverged, with the cause of the last try and its ``retries``."""
     for retry in range(MAX_RETRIES + 1):
         last_try = retry == MAX_RETRIES or dt / 2 < min_dt
         try:
@@ -163,7 +166,7 @@ def step_with_retries(stepper, state, dt, geom, speed_limit, min_dt):
                          else "viscous solve failed" if isinstance(e, ViscousSolveError)
                          else "pressure solve failed")
                 raise RunDiverged(cause, state.step + 1, state.time + dt,
-                                  detail=f"{e} (after {retry} time-step halvings)")
+                                  detail=f"{e} (after {retry} time-step halvings)", retries=retry)
         else:
             try:
                 check_state(stepper, new, speed_limit)
@@ -172,7 +175,7 @@ def step_with_retries(stepper, state, dt, geom, speed_limit, min_dt):
                 if last_try:
                     detail = f"{e.detail} (after {retry} time-step halvings)" if e.detail else \
                         f"after {retry} time-step halvings"
-                    raise RunDiverged(e.cause, e.step, e.time, e.particle, detail) from None
+                    raise RunDiverged(e.cause, e.step, e.time, e.particle, detail, retries=retry) from None
         dt /= 2  # retry the step with half the time step
 
 
@@ -407,6 +410,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             status = "stopped"
             message = f"stopped after {steps_this_call} steps (--steps)"
     except RunDiverged as e:
+        stats.retries += e.retries  # the halvings of the step that failed
         status, message = f"diverged: {e.cause}", str(e)
     except (KeyboardInterrupt, Exception) as exc:  # noqa: BLE001 - keep what the run wrote; raise an error
         if _interrupted(exc):

@@ -67,7 +67,8 @@ class StepReport:
     gmres_iterations: int  # summed over the passes
     divergence: np.ndarray  # D(u^{n+1}) with ``geometry``, before shifting
     geometry: object  # at r^{n+1} (implicit: the last pass's, converged onto it)
-    seconds: dict  # the loop's "geometry" and the rest of it ("pass": passes, mixing, tests); "closing": at r^{n+1}
+    seconds: dict  # the loop's "geometry" and the rest of it ("pass": passes, mixing, tests); "closing": the
+    # divergence, and for the explicit scheme the geometry at r^{n+1}
     acceleration: np.ndarray = None  # (u^{n+1} - u^n)/dt of the fluid (0 on the walls); implicit scheme only
 
 
@@ -146,8 +147,8 @@ class Stepper:
         self.preconditioner = {}
         # candidate neighbour pairs kept over passes and steps (the same lists as a search)
         self.neighbours = VerletList(n.neighbour_skin * n.dx)
-        # particles are shifted after a step (the paper's shifting), with the geometry
-        # at the step's new positions (Stepper.shift)
+        # particles are shifted after a step (the paper's shifting), with the step's
+        # geometry (StepReport.geometry; Stepper.shift)
         self.shifts = ph.shifting > 0.0
         # (step, a): the fluid's acceleration over the last accepted step, where the
         # next step's implicit loop starts from (Stepper._predicted_positions)
@@ -374,6 +375,7 @@ class Stepper:
         for k in range(1, max_passes + 1):
             t0 = time.perf_counter()
             if geom is None:
+                last = None  # (the last pass's geometry is not held while the next is built)
                 geom = self.geometry(r_k, first if self.freeze else None)
             first = first or geom
             t1 = time.perf_counter()
@@ -405,8 +407,8 @@ class Stepper:
         new = State(r_k, u_k, p_k, state.time + dt, state.step + 1)
         t0 = time.perf_counter()
         # the step's geometry: for the implicit loop its last pass's, at the positions
-        # that pass started from, which the loop has converged onto r^{n+1}; after the
-        # explicit projection, one at r^{n+1}
+        # that pass started from, which the loop has converged onto r^{n+1}, with the
+        # classification of its first pass; after the explicit projection, one at r^{n+1}
         geom_new = last if self.implicit else self.geometry(new.positions)
         div = geom_new.ops.divergence(new.velocity)
         # seconds: the loop's geometries and the rest of its iterations (the passes,
@@ -424,7 +426,7 @@ class Stepper:
         return self.thread_choice.most_used()
 
     def shift(self, state, geom, dt):
-        """Particle shifting after the step, with ``geom`` at state.positions; returns
+        """Particle shifting after the step, with ``geom`` the step's (StepReport.geometry); returns
         the shifted state (a copy), or the state itself where there is no shifting."""
         if not self.shifts:
             return state
@@ -432,18 +434,20 @@ class Stepper:
 
     def after_step(self, state, report, dt):
         """(the state after the step's shift, the geometry the next step can start
-        from): the step's own geometry, unless :meth:`shift` moved the particles
-        after it was built (then None, and the next step builds one). The step is
-        accepted: its acceleration starts the next step's implicit loop."""
+        from): the explicit step's own geometry at r^{n+1}, unless :meth:`shift` moved
+        the particles after it was built; None otherwise (the next step builds one;
+        an implicit step starts from the predicted positions). The step is accepted:
+        its acceleration starts the next step's implicit loop."""
         if report.acceleration is not None:
             self.last_acceleration = (state.step, report.acceleration)
         if self.shifts:
             return self._shifted(state, report.geometry, dt), None
-        return state, report.geometry
+        return state, None if self.implicit else report.geometry
 
     def _shifted(self, state, geom, dt):
         """The shift dr_i (sph.shifting), its Taylor corrections of u and p and the
-        wall margins, from ``geom``, the geometry at state.positions."""
+        wall margins, from ``geom``, the step's geometry (at state.positions; for the
+        implicit step, converged onto them)."""
         ph = self.scene.physics
         dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx)
         r = limit_to_walls(state.positions, state.positions + dr, self.walls, self.margin)

@@ -287,7 +287,7 @@ def test_a_resume_with_other_settings_warns_and_names_them(tmp_path, capsys):
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         assert main(["run", SCENE, "--out", str(out), *args, "--set", "numerics.end_time=0.03", "--set",
-                     "numerics.threads=2", "--set", "numerics.neighbour_skin=1", "--set",
+                     "numerics.threads=2", "--set", "numerics.neighbour_skin=0.5", "--set",
                      "output.checkpoint_steps=3", "--steps", "1", "--resume"]) == 0
     save_checkpoint(out, saved)
     frames = (out / "particles.pvd").read_text()

@@ -35,6 +35,7 @@ def test_a_loop_that_does_not_converge_is_retried_then_reported(tmp_path):
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "diverged: implicit loop did not converge"
     assert "after 4 time-step halvings" in result["message"] and "at step 1" in result["message"]
+    assert result["step_retries"] == 4  # the halvings of the step that failed count
     outputs_intact(tmp_path)
 
 

@@ -1,4 +1,4 @@
-"""The particle shift after a step, with the geometry of the step (at its new positions)
+"""The particle shift after a step, with the step's geometry
 (Stepper.after_step), and the shift's keys."""
 from pathlib import Path
 
@@ -81,24 +81,34 @@ def test_the_shift_is_tangential_at_the_free_surface_but_pushes_close_pairs_apar
 
 
 def test_the_implicit_step_ends_on_the_geometry_its_loop_converged_on():
-    """The implicit step hands its last pass's geometry to the shift and the divergence
-    diagnostic instead of building one at r^{n+1}: the loop has converged, so its pair
-    distances are those at r^{n+1} to a hundredth of dx, and the mean |D(u^{n+1})| it
-    gives lies within 1% of a fresh geometry's at r^{n+1}, over 60 steps of a dam break."""
+    """The implicit step builds one geometry a pass and hands its last pass's to the
+    shift and the divergence diagnostic: the loop has converged, so its pair distances
+    are those at r^{n+1} to a hundredth of dx, its free-surface flags those of a fresh
+    geometry at r^{n+1} but for at most one particle, and the mean |D(u^{n+1})| it gives
+    lies within 1% of the fresh geometry's, over 60 steps of a dam break."""
     scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[f"numerics.dx={A / 10}"])
     ps = scene_particles(scene)
     st = Stepper(scene, ps)
     assert st.implicit
+    built = []
+    build = st.geometry
+    st.geometry = lambda *args, **kwargs: built.append(1) or build(*args, **kwargs)
     s, geom = State(ps.positions.copy(), st.u_wall.copy(), np.zeros(ps.n)), None
     dx = scene.numerics.dx
     for _ in range(60):
         dt = st.time_step(s)
+        built.clear()
         new, rep = st.step(s, dt, geom)
+        assert len(built) == rep.iterations
         nb = rep.geometry.nb
         i = np.repeat(np.arange(nb.n), nb.counts())
         r_new = np.linalg.norm(new.positions[i] - new.positions[nb.indices], axis=1)
         assert np.max(np.abs(r_new - nb.r)) < 0.01 * dx
-        fresh = st.geometry(new.positions).ops.divergence(new.velocity)
+        at_new = build(new.positions)
+        # the loop's classification (its first pass's, at O(dt^3) from r^{n+1}): a flag
+        # can differ only for a particle at a detection threshold
+        assert np.sum(at_new.free_surface != rep.geometry.free_surface) <= 1
+        fresh = at_new.ops.divergence(new.velocity)
         rows = st.fluid & np.isfinite(fresh) & np.isfinite(rep.divergence)
         ratio = np.mean(np.abs(rep.divergence[rows])) / np.mean(np.abs(fresh[rows]))
         assert abs(ratio - 1.0) < 0.01, ratio

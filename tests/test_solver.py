@@ -175,7 +175,7 @@ def test_the_neighbour_skin_changes_nothing_but_the_searches():
     from sph.stepping import State
 
     states, searches = [], []
-    for skin in (0.0, 0.5):
+    for skin in (0.0, 1.0):
         scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[
             f"numerics.dx={A / 10}", f"numerics.neighbour_skin={skin}"])
         ps = scene_particles(scene)
