@@ -15,6 +15,10 @@ import numpy as np
 
 SWITCH_MARGIN = 0.05  # a measured gain below 5% of a pass is within the noise of a shared machine
 WATCH_STEPS = 10  # between the turns, the count in force is checked every this many steps
+# the turns end early once one count's passes cost this many times the other's so far:
+# two runs on two cores, two threads each, wait for each other at every parallel loop,
+# and their passes on two threads take 30-40 times as long as on one
+ABANDON_RATIO = 4.0
 
 
 def cores():
@@ -48,6 +52,8 @@ class ThreadChoice:
     would pass over) are lower by SWITCH_MARGIN; the count runs until the next turns,
     ``period`` steps later. The period doubles (up to ``longest``) each time the
     turns confirm the count in force, and returns to ``period`` when they change it.
+    The turns end early once one count's passes so far cost ABANDON_RATIO times the
+    other's (two runs sharing the cores, two threads each).
     Between the turns, every WATCH_STEPS steps, the count in force is held against
     what the other count cost in the last turns: where it is slower by SWITCH_MARGIN
     (another run has started on the machine, or the turns were misled), the turns
@@ -93,6 +99,8 @@ class ThreadChoice:
             if turn == count:
                 self.samples[count][0] += seconds
                 self.samples[count][1] += passes
+                if self._lopsided():
+                    self._decide(self.steps + 1)
             elif turn is None and count == self.current and self.measured:
                 self._watch(seconds, passes)
         self.used[count] = self.used.get(count, 0) + 1
@@ -112,13 +120,20 @@ class ThreadChoice:
             self.period = self.shortest
         self.watch = [0.0, 0, 0]
 
-    def _decide(self):
+    def _lopsided(self):
+        """Whether one count's passes in the turns so far cost ABANDON_RATIO times the other's."""
+        (s1, n1), (s2, n2) = (self.samples[c] for c in self.counts)
+        return n1 > 0 and n2 > 0 and max(s1 / n1, s2 / n2) > ABANDON_RATIO * min(s1 / n1, s2 / n2)
+
+    def _decide(self, step=None):
+        """The count in force after the turns, from ``step`` (this one by default) on."""
+        step = self.steps if step is None else step
         per_pass = {c: seconds / passes if passes else np.inf for c, (seconds, passes) in self.samples.items()}
         other = self.counts[0] if self.current == self.counts[1] else self.counts[1]
         best = other if per_pass[other] < (1 - SWITCH_MARGIN) * per_pass[self.current] else self.current
         self.period = min(2 * self.period, self.longest) if best == self.current else self.shortest
         self.current = best
-        self.turns_at = self.steps + self.period
+        self.turns_at = step + self.period
         self.measured = per_pass
         self.samples = {c: [0.0, 0] for c in self.counts}
         self.watch = [0.0, 0, 0]

@@ -118,7 +118,21 @@ def test_steps_that_wait_for_another_run_count_in_full():
         count = choice.next_count()
         ran.append(count)
         choice.record(count, 3 * (0.010 if count == 1 else next(slow)), 3)
-    assert ran[12:62] == [1] * 50
+    end = max(i for i in range(20) if ran[i] == 2) + 1  # the end of the first turns
+    assert ran[end:end + 50] == [1] * 50
+
+
+def test_turns_end_once_one_count_is_many_times_slower():
+    """Two runs on two cores, two threads each: a pass on two threads takes tens of
+    times one on one thread. The turns stop after the first step on each count
+    (ABANDON_RATIO), and one thread holds until the next turns; where the counts are
+    within that ratio, the turns run in full."""
+    choice = ThreadChoice(0, n_cores=2, first=0, trial=6, period=50)
+    ran = _choose(choice, {1: 0.010, 2: 0.300}, 60)
+    assert ran[:2] == [1, 2] and ran[2:52] == [1] * 50
+    full = ThreadChoice(0, n_cores=2, first=0, trial=6, period=50)
+    ran = _choose(full, {1: 0.010, 2: 0.030}, 60)  # 3x: below the ratio
+    assert ran[:12] == [1, 2] * 6
 
 
 def test_a_gain_within_the_margin_does_not_switch_the_count():
