@@ -20,8 +20,8 @@ the end of the gauges' comparison).
   defaults (probes every step).
 
 Both codes' depths H1, H2 are the case file's gauges, this solver's "depth" probe
-(sph.probes), evaluated on their particles; the wall pressure is the mean over the sensor's 0.115-0.205 m of the
-wall particles on the right wall (PySPH: its first layer). The measures are
+(sph.probes), evaluated on their particles; the wall pressure is the mean over the
+sensor's 0.115-0.205 m of the wall particles on the right wall (PySPH: its first layer). The measures are
 sph.validation.zhou_errors, as in docs/validation.md, and the time each front reaches
 the gauges and the wall, from each code's last run; the wall-clocks are medians over
 --repeats alternating runs of each. Outputs under --out: one folder per code and results.json;

@@ -136,12 +136,13 @@ def advance(st, s, steps, loop=None):
         from sph.simulation import blow_up_speed, step_with_retries
     except ImportError:  # (older trees, --versions)
         blow_up_speed = step_with_retries = None
+    limit = None if blow_up_speed is None else blow_up_speed(st.scene)
     for _ in range(steps):
         dt = st.time_step(s)
         if step_with_retries is None:
             s, rep = st.step(s, dt, geom)
         else:
-            s, rep, dt, _ = step_with_retries(st, s, dt, geom, blow_up_speed(st.scene), st.scene.numerics.min_dt)
+            s, rep, dt, _ = step_with_retries(st, s, dt, geom, limit, st.scene.numerics.min_dt)
         if loop is not None and "closing" in rep.seconds:  # (older trees do not split it)
             loop.append(rep.seconds["geometry"] + rep.seconds["pass"] + (carried if geom is not None else 0.0))
             carried = rep.seconds["closing"]

@@ -228,7 +228,7 @@ SOLVE_OF_LOOP_TOLERANCE = 1.0e-3
 EXPLICIT_SOLVER_TOLERANCE = 1.0e-6
 #: Verlet skin [dx], both schemes: the candidates serve until a particle has moved dx/2,
 #: about two steps of the fastest particle at C = 0.25 (benchmarks/solver.py --compare:
-#: 1.5-4.5% faster per step than 0.5 on the Zhou, Koshizuka & Oka and still-tank scenes)
+#: 0-4.5% faster per step than 0.5 on the Zhou, Koshizuka & Oka and still-tank scenes)
 NEIGHBOUR_SKIN = 1.0
 #: Default output interval as a fraction of numerics.end_time.
 DEFAULT_OUTPUTS_PER_RUN = 100
