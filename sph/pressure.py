@@ -332,33 +332,80 @@ def _preconditioner(A, kind):
     raise ValueError(f"preconditioner: {kind!r} is not one of {', '.join(map(repr, PRECONDITIONERS))}")
 
 
+def _bicgstab(A, b, x, apply, tolerance, most):
+    """Right-preconditioned BiCGSTAB (van der Vorst 1992) on a CSR matrix, x updated in
+    place, until ||r|| <= ``tolerance`` (the recursive residual) or ``most``
+    preconditioner applications; returns the applications. The arithmetic of SciPy's
+    ``bicgstab``, without its operator wrappers, whose cost was that of a sixth of the
+    applications at 5,646 unknowns. Stops where a denominator vanishes (a breakdown):
+    :func:`_krylov` then goes on with GMRES."""
+    r = b - A @ x
+    if np.linalg.norm(r) <= tolerance:
+        return 0
+    r_hat = r.copy()
+    count = 0
+    rho_old = alpha = omega = 1.0
+    p = v = None
+    while count < most:
+        rho = r_hat @ r
+        if rho == 0.0:
+            break
+        p = r.copy() if p is None else r + ((rho / rho_old) * (alpha / omega)) * (p - omega * v)
+        p_hat = apply(p)
+        count += 1
+        v = A @ p_hat
+        denominator = r_hat @ v
+        if denominator == 0.0:
+            break
+        alpha = rho / denominator
+        s = r - alpha * v
+        if np.linalg.norm(s) <= tolerance:
+            x += alpha * p_hat
+            break
+        s_hat = apply(s)
+        count += 1
+        t = A @ s_hat
+        tt = t @ t
+        if tt == 0.0:
+            break
+        omega = (t @ s) / tt
+        x += alpha * p_hat + omega * s_hat
+        r = s - omega * t
+        if np.linalg.norm(r) <= tolerance or omega == 0.0:
+            break
+        rho_old = rho
+    return count
+
+
 def _krylov(A, b, x0, M, rtol, maxiter):
     """BiCGSTAB, then GMRES from where it stopped if it did not reach ``rtol``
     (BiCGSTAB can break down; GMRES cannot), each within ``maxiter`` preconditioner
     applications (two per BiCGSTAB iteration, one per GMRES one; GMRES in whole
     restarts), so a solve that fails costs up to about 2 maxiter. Returns x, the
     number of applications and ||b - A x||."""
-    count = [0]
+    A = A.tocsr()
     apply = (lambda v: v) if M is None else M.matvec
-
-    def counted(v):
-        count[0] += 1
-        return apply(v)
-
-    P = spla.LinearOperator(A.shape, counted, dtype=np.float64)  # a dtype, or SciPy probes (and counts) one call
     norm_b = np.linalg.norm(b)
-    x, _ = spla.bicgstab(A, b, x0=x0, rtol=rtol, atol=0.0, maxiter=max(maxiter // 2, 1), M=P)
+    x = np.zeros_like(b, dtype=np.float64) if x0 is None else np.array(x0, dtype=np.float64)
+    count = _bicgstab(A, b, x, apply, rtol * norm_b, max(maxiter, 1))
     residual = np.linalg.norm(b - A @ x)
     if np.all(np.isfinite(x)) and residual <= rtol * norm_b:
-        return x, count[0], residual
+        return x, count, residual
     start = x0  # GMRES from the better of BiCGSTAB's result and the initial guess
     if np.all(np.isfinite(x)):
         r0 = norm_b if x0 is None else np.linalg.norm(b - A @ x0)
         if residual < r0:
             start = x
+    calls = [0]
+
+    def counted(v):
+        calls[0] += 1
+        return apply(v)
+
+    P = spla.LinearOperator(A.shape, counted, dtype=np.float64)  # a dtype, or SciPy probes (and counts) one call
     restart = min(60, maxiter)
     x, _ = spla.gmres(A, b, x0=start, rtol=rtol, atol=0.0, restart=restart, maxiter=-(-maxiter // restart), M=P)
-    return x, count[0], np.linalg.norm(b - A @ x)
+    return x, count + calls[0], np.linalg.norm(b - A @ x)
 
 
 def solve_system(A, b, x0=None, preconditioner="lu", rtol=1e-10, maxiter=500, reuse=None,
