@@ -150,9 +150,11 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
     known_p = np.zeros(n) if known_p is None else np.ascontiguousarray(known_p, dtype=np.float64)
     nb = geom.nb
     lengths = _row_lengths(nb.offsets, nb.indices, unknown, row_of, n if full else int(is_unknown.sum()))
-    indptr = np.zeros(len(lengths) + 1, dtype=np.int64)
+    # 32-bit indices where they fit, as SciPy keeps them (it would copy 64-bit ones down)
+    index = np.int32 if lengths.sum() < np.iinfo(np.int32).max and n < np.iinfo(np.int32).max else np.int64
+    indptr = np.zeros(len(lengths) + 1, dtype=index)
     np.cumsum(lengths, out=indptr[1:])
-    cols = np.empty(indptr[-1], dtype=np.int64)
+    cols = np.empty(indptr[-1], dtype=index)
     vals = np.empty(indptr[-1])
     b = np.empty(len(lengths))
     _fill_rows(nb.offsets, nb.indices, geom.ops.psi, geom.boundary_g, geom.w, kind == FLUID, row_vector,
@@ -265,7 +267,8 @@ def corrected(M, A, rows):
         return M
     A_K = A.tocsr()[rows]
     try:
-        lu = spla.splu(A_K[:, rows].tocsc())
+        lu = spla.splu(A_K[:, rows].tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                       options={"SymmetricMode": True})  # (the rows are scaled: a unit diagonal)
     except RuntimeError:  # exactly singular
         return M
 
