@@ -19,8 +19,9 @@ particle, and the discrete right-hand side, not exactly compatible with the Neum
 rows, is spread as a uniform divergence over the fluid instead of draining through it
 (``Stepper._solve``).
 
-The implicit scheme repeats it, under-relaxing p, u and r, until
-max|p^{k+1} - p^k| < tolerance * rho g H.
+The implicit scheme repeats it, under-relaxing p, u and r (or Anderson-mixing r and
+u), until max|p^{k+1} - p^k| < tolerance * rho g H, and the step ends on that last
+pass's r~, u~, p~.
 """
 import time
 from dataclasses import dataclass
@@ -385,7 +386,6 @@ class Stepper:
             gmres += info.iterations
             last, geom = geom, None
             if not self.implicit:
-                r_k, u_k, p_k = r_t, u_t, p_t
                 break
             if mixer is None:  # the paper's constant under-relaxation
                 p_next = p_k + relax.pressure * (p_t - p_k)
@@ -404,7 +404,10 @@ class Stepper:
                 f"implicit loop did not converge in {n.max_iterations} iterations "
                 f"(max|p(k+1) - p(k)| = {change:.3e} rho g H > tolerance {n.tolerance:g})")
         t_loop = time.perf_counter() - t_loop  # the passes with their mixing and convergence tests
-        new = State(r_k, u_k, p_k, state.time + dt, state.step + 1)
+        # the step ends on its last pass's output G(x_k), not on the relaxed or mixed
+        # iterate after it: where the loop stops at its first pass (slow flow), that
+        # iterate carries only relaxation.position of the step's acceleration
+        new = State(r_t, u_t, p_t, state.time + dt, state.step + 1)
         t0 = time.perf_counter()
         # the step's geometry: for the implicit loop its last pass's, at the positions
         # that pass started from, which the loop has converged onto r^{n+1}, with the
@@ -414,7 +417,7 @@ class Stepper:
         # seconds: the loop's geometries and the rest of its iterations (the passes,
         # their mixing and convergence tests), and the closing geometry at r^{n+1}
         # (explicit scheme) with the divergence (once a step)
-        a = np.where(self.fluid[:, None], (u_k - u_n) / dt, 0.0) if self.implicit else None
+        a = np.where(self.fluid[:, None], (u_t - u_n) / dt, 0.0) if self.implicit else None
         report = StepReport(dt, k, change, gmres, div, geom_new,
                             {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0}, a)
         self.thread_choice.record(threads, time.perf_counter() - t_step, k)
