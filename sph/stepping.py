@@ -20,8 +20,8 @@ rows, is spread as a uniform divergence over the fluid instead of draining throu
 (``Stepper._solve``).
 
 The implicit scheme repeats it, under-relaxing p, u and r (or Anderson-mixing r and
-u), until max|p^{k+1} - p^k| < tolerance * rho g H, and the step ends on that last
-pass's r~, u~, p~.
+u), until max|p^{k+1} - p^k| < tolerance * rho g H. The step ends on the iterate the
+loop has reached, or, where it stops at its first pass, on that pass's r~, u~, p~.
 """
 import time
 from dataclasses import dataclass
@@ -404,10 +404,11 @@ class Stepper:
                 f"implicit loop did not converge in {n.max_iterations} iterations "
                 f"(max|p(k+1) - p(k)| = {change:.3e} rho g H > tolerance {n.tolerance:g})")
         t_loop = time.perf_counter() - t_loop  # the passes with their mixing and convergence tests
-        # the step ends on its last pass's output G(x_k), not on the relaxed or mixed
-        # iterate after it: where the loop stops at its first pass (slow flow), that
-        # iterate carries only relaxation.position of the step's acceleration
-        new = State(r_t, u_t, p_t, state.time + dt, state.step + 1)
+        if k == 1:  # one pass (the explicit projection; an implicit loop in a slow flow): its
+            # output, not the relaxed iterate after it, which would carry only
+            # relaxation.position of the step's acceleration
+            r_k, u_k, p_k = r_t, u_t, p_t
+        new = State(r_k, u_k, p_k, state.time + dt, state.step + 1)
         t0 = time.perf_counter()
         # the step's geometry: for the implicit loop its last pass's, at the positions
         # that pass started from, which the loop has converged onto r^{n+1}, with the
@@ -417,7 +418,7 @@ class Stepper:
         # seconds: the loop's geometries and the rest of its iterations (the passes,
         # their mixing and convergence tests), and the closing geometry at r^{n+1}
         # (explicit scheme) with the divergence (once a step)
-        a = np.where(self.fluid[:, None], (u_t - u_n) / dt, 0.0) if self.implicit else None
+        a = np.where(self.fluid[:, None], (u_k - u_n) / dt, 0.0) if self.implicit else None
         report = StepReport(dt, k, change, gmres, div, geom_new,
                             {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0}, a)
         self.thread_choice.record(threads, time.perf_counter() - t_step, k)
