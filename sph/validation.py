@@ -245,6 +245,32 @@ def high_pass_rms(t, p, width=0.2):
     return float(np.sqrt(np.sum(0.5 * (di[1:] + di[:-1]) * np.diff(ti)) / duration))
 
 
+def sloshing_mode(length, depth, g=9.81):
+    """The first sloshing mode of a tank of ``length`` filled to ``depth`` (linear
+    theory): (k, omega, period), k = pi / length, omega^2 = g k tanh(k depth)."""
+    k = np.pi / length
+    omega = float(np.sqrt(g * k * np.tanh(k * depth)))
+    return k, omega, 2.0 * np.pi / omega
+
+
+def sloshing_velocity(positions, length, depth, amplitude):
+    """The first mode's velocity where its surface is flat, the bed at y = 0 and the
+    walls at x = 0 and ``length``: the gradient of phi = B cosh(k y) cos(k x) cos(omega t),
+    scaled so that |u| = ``amplitude`` at the surface at mid-tank. The depth-mean
+    horizontal velocity at mid-tank then varies as -cos(omega t)."""
+    k, _, _ = sloshing_mode(length, depth)
+    x, y = positions[:, 0], positions[:, 1]
+    scale = amplitude / np.cosh(k * depth)
+    return np.column_stack([-scale * np.cosh(k * y) * np.sin(k * x), scale * np.sinh(k * y) * np.cos(k * x)])
+
+
+def zero_crossings(t, v):
+    """The times where v changes sign, linearly interpolated between samples."""
+    t, v = np.asarray(t, dtype=float), np.asarray(v, dtype=float)
+    i = np.flatnonzero(np.sign(v[:-1]) != np.sign(v[1:]))
+    return t[i] - v[i] * (t[i + 1] - t[i]) / (v[i + 1] - v[i])
+
+
 def front_lead(model, experiment, upto=MARTIN_MOYCE_UPTO):
     """The smallest relative lead (model - exp) / exp of the model's front over the
     experimental points up to T = ``upto``: >= 0 when the model leads at every point."""
