@@ -339,8 +339,8 @@ def _bicgstab(A, b, x, apply, tolerance, most):
     """Right-preconditioned BiCGSTAB (van der Vorst 1992) on a CSR matrix, x updated in
     place, until ||r|| <= ``tolerance`` (the recursive residual) or ``most``
     preconditioner applications; returns the applications. The arithmetic of SciPy's
-    ``bicgstab``, without its operator wrappers, whose cost was that of a sixth of the
-    applications at 5,646 unknowns. Stops where a denominator vanishes (a breakdown):
+    ``bicgstab`` without its operator wrappers, which cost about a sixth of the
+    applications' time at 5,646 unknowns. Stops where a denominator vanishes (a breakdown):
     :func:`_krylov` then goes on with GMRES."""
     r = b - A @ x
     if np.linalg.norm(r) <= tolerance:
