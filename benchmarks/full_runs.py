@@ -14,7 +14,9 @@ time of that process alone (os.wait4), which a shared machine inflates far less.
 The runs of a batch start at different times, each importing sph afresh: a run does
 not start if the sources under sph/ changed since the batch started, and is marked
 if they changed while it ran.
-The errors are sph.validation.scene_errors of its probes. Without --config the
+The errors are sph.validation.scene_errors of its probes, those that hold over the
+whole clock range of the scene's record (no "@" in their names: for Zhou, each
+clock-dependent error's best over the range, docs/outputs.md). Without --config the
 table is the default set below: the Zhou dam break at the source paper's 5,200 fluid
 particles (dx = 0.0118 m) to t = 2 s with the paper's loop, Anderson mixing and
 the explicit projection.
@@ -140,7 +142,7 @@ def main():
     rows = []
     for (label, sets, out), (wall, cpu, summary) in zip(jobs, results):
         rows.append((label, wall, cpu, summary, errors(args.scene, sets, out)))
-    measures = sorted({k for *_, e in rows for k in e})
+    measures = sorted({k for *_, e in rows for k in e if "@" not in k})
     print(f"`{Path(args.scene).name}` with {' '.join(common) or 'its own settings'}; "
           f"{args.workers} run(s) at once\n")
     head = ["settings", "status", "steps", "iterations/step", "wall-clock [s]", "CPU [s]", *measures]

@@ -20,9 +20,11 @@ the end of the gauges' comparison).
   defaults (probes every step).
 
 Both codes' depths H1, H2 are the case file's gauges, this solver's "depth" probe
-(sph.probes), evaluated on their particles; the wall pressure is the mean over the
-sensor's 0.115-0.205 m of the wall particles on the right wall (PySPH: its first layer). The measures are
-sph.validation.zhou_errors, as in docs/validation.md, and the time each front reaches
+(sph.probes), evaluated on their particles; the wall pressure compared with the record
+is the case file's probe P1, 0.2 H above the bed on the right wall (PySPH: its first
+layer of wall particles, linear between the two around 0.12 m). The measures are
+sph.validation.zhou_errors, as in docs/validation.md, at both ends of the record's clock
+(the case file's clock_offset_s), and the time each front reaches
 the gauges and the wall, from each code's last run; the wall-clocks are medians over
 --repeats alternating runs of each. Outputs under --out: one folder per code and results.json;
 the table goes to stdout, with the machine's speed line (benchmarks/timing.py).
@@ -112,6 +114,17 @@ def wall_pressure(bx, by, bp, W, dx, band):
     return bp[:, sel].mean(axis=1)
 
 
+def wall_point_pressure(bx, by, bp, W, dx, y):
+    """Pressure of PySPH's first wall layer on the right wall (x = W + dx/2) at height
+    ``y``, linear between the two particles of the layer around it, per frame (bp:
+    frames x boundary particles): the case file's `pressure` probe on that wall."""
+    sel = np.flatnonzero(np.abs(bx - (W + 0.5 * dx)) < 1e-6 * dx)
+    sel = sel[np.argsort(by[sel])]
+    if not sel.size or not by[sel[0]] <= y <= by[sel[-1]]:
+        raise ValueError(f"y = {y} is not between two wall particles of the first layer")
+    return np.array([np.interp(y, by[sel], frame[sel]) for frame in bp])
+
+
 def depths(fx, fy, probe, dx, h):
     """A scene's gauge ``probe`` (sph.probes) over frames of fluid positions."""
     from sph.particles import FLUID
@@ -132,20 +145,41 @@ def arrival(t, front, x):
 
 def measures(scene, t, H1, H2, P, front):
     """The docs/validation.md measures of one code's series (SI), in t sqrt(g/H) and
-    rho g H, with the front's arrival at the gauges and the wall."""
+    rho g H, with the front's arrival at the gauges and the wall; P is the pressure at
+    the probe the scene's [validation] table compares with the record (P1, at 0.2 H).
+    The record at each end of the scene's clock (``clock_offset_s``): the gauges' RMS
+    and the record's values one per end."""
     from sph import validation as V
 
     v = scene.validation
-    files = {k: v[k] for k in ("H1", "H2", "P")}
-    e = V.zhou_errors(V.zhou_model(t, H1, H2, P), V.zhou(files=files, t0=v["clock_offset_s"]))
+    probe = "P1" if "P1" in v else "P"
+    files = {k: v[k] for k in ("H1", "H2", probe)}
+    ends, _ = V.clock_offsets(v["clock_offset_s"])
+    model = V.zhou_model(t, H1, H2, P)
+    e = {t0: V.zhou_errors(model, V.zhou(t0, files)) for t0 in ends}
+    m = e[ends[0]]  # the model's own measures do not depend on the record's clock
     T = np.asarray(t) * np.sqrt(scene.gravity_magnitude / V.ZHOU_H)
     probe_x = {p.name: p.x for p in scene.probes if p.name in ("H1", "H2")}
-    return {"H1_rms": e["H1"]["rms"], "H2_rms": e["H2"]["rms"], "rise": e["rise"][0],
-            "peak": e["peak"][0][1], "plateau": e["plateau"][0], "second_peak_time": e["second_peak"][0][0],
+    return {"H1_rms": [e[t0]["H1"]["rms"] for t0 in ends], "H2_rms": [e[t0]["H2"]["rms"] for t0 in ends],
+            "rise": m["rise"][0], "impact": m["impact"][0], "peak": m["peak"][0][1], "plateau": m["plateau"][0],
+            "second_peak_time": m["second_peak"][0][0],
             "front_H2": arrival(T, front, probe_x["H2"]), "front_H1": arrival(T, front, probe_x["H1"]),
-            "front_wall": arrival(T, front, scene.tank.length - scene.numerics.dx),
-            "experiment": {"rise": e["rise"][1], "peak": e["peak"][1][1], "plateau": e["plateau"][1],
-                           "second_peak_time": e["second_peak"][1][0]}}
+            "front_wall": arrival(T, front, scene.tank.length - scene.numerics.dx), "clock_offset_s": list(ends),
+            "experiment": {"rise": [e[t0]["rise"][1] for t0 in ends], "impact": [e[t0]["impact"][1] for t0 in ends],
+                           "peak": [e[t0]["peak"][1][1] for t0 in ends],
+                           "plateau": [e[t0]["plateau"][1] for t0 in ends],
+                           "second_peak_time": [e[t0]["second_peak"][1][0] for t0 in ends]}}
+
+
+def record_probe(scene):
+    """The scene's probe that [validation] compares with the pressure record."""
+    return next(pr for pr in scene.probes if pr.name == ("P1" if "P1" in scene.validation else "P"))
+
+
+def span(values):
+    """ "a-b" of a record's values at the ends of its clock (one number where they agree)."""
+    lo, hi = f"{min(values):.2f}", f"{max(values):.2f}"
+    return lo if lo == hi else f"{lo}-{hi}"
 
 
 def run_pysph(python, out, scene, tf, scheme="sisph"):
@@ -172,11 +206,22 @@ def run_pysph(python, out, scene, tf, scheme="sisph"):
             "H1": depths(f["fx"], f["fy"], probes["H1"], dx, scene.numerics.h),
             "H2": depths(f["fx"], f["fy"], probes["H2"], dx, scene.numerics.h),
             "P": wall_pressure(f["bx"], f["by"], f["bp"], scene.tank.length, dx, probes["P"].range),
-            "front": f["fx"].max(axis=1)}
+            "P1": record_pressure(f, scene), "front": f["fx"].max(axis=1)}
 
 
-def run_ours(out, overrides):
-    """One run of ours (a process, as a user runs it): its timings and series."""
+def record_pressure(f, scene):
+    """PySPH's pressure at the scene's record probe: a `pressure` probe on the right
+    wall (P1 at 0.2 H) as wall_point_pressure reads it, a `wall_pressure` band as
+    wall_pressure does."""
+    pr, dx = record_probe(scene), scene.numerics.dx
+    if pr.type == "wall_pressure":
+        return wall_pressure(f["bx"], f["by"], f["bp"], scene.tank.length, dx, pr.range)
+    return wall_point_pressure(f["bx"], f["by"], f["bp"], scene.tank.length, dx, pr.y)
+
+
+def run_ours(out, overrides, record="P1"):
+    """One run of ours (a process, as a user runs it): its timings and series, "P1" the
+    probe ``record`` (the one compared with the pressure record)."""
     from sph.validation import read_probes
 
     shutil.rmtree(out, ignore_errors=True)
@@ -190,7 +235,8 @@ def run_ours(out, overrides):
         raise SystemExit(f"our run in {out}: {s['status']} {s.get('message') or ''}")
     p = read_probes(out / "probes.csv")
     return {"stepping_s": float(s["wall_clock_s"]), "command_s": elapsed, "fluid": s["fluid_particles"],
-            "t": p["time"], "H1": p["H1"], "H2": p["H2"], "P": p["P"], "front": p["front"]}
+            "t": p["time"], "H1": p["H1"], "H2": p["H2"], "P": p["P"], "P1": p[record],
+            "front": p["front"]}
 
 
 def main():
@@ -216,28 +262,32 @@ def main():
     runs = {peer: [], "ours": []}
     for k in range(args.repeats):
         runs[peer].append(run_pysph(args.pysph_python, out / f"pysph_{k}", scene, args.tf, args.pysph_scheme))
-        runs["ours"].append(run_ours(out / f"ours_{k}", overrides))
+        runs["ours"].append(run_ours(out / f"ours_{k}", overrides, record_probe(scene).name))
         print(f"  repeat {k + 1}: PySPH {runs[peer][-1]['stepping_s']:.1f} s, "
               f"ours {runs['ours'][-1]['stepping_s']:.1f} s", file=sys.stderr, flush=True)
     speed_after = machine_line()
-    rows = {name: {**measures(scene, rs[-1]["t"], rs[-1]["H1"], rs[-1]["H2"], rs[-1]["P"], rs[-1]["front"]),
+    rows = {name: {**measures(scene, rs[-1]["t"], rs[-1]["H1"], rs[-1]["H2"], rs[-1]["P1"], rs[-1]["front"]),
                    "stepping_s": float(np.median([r["stepping_s"] for r in rs])),
                    "stepping_all_s": [r["stepping_s"] for r in rs],
                    "command_s": float(np.median([r["command_s"] for r in rs])), "fluid": rs[-1]["fluid"]}
             for name, rs in runs.items()}
-    exp = rows["ours"]["experiment"]
+    exp = {k: span(v) for k, v in rows["ours"]["experiment"].items()}
+    ends = " and ".join(f"{t0:g}" for t0 in rows["ours"]["clock_offset_s"])
     print(f"\nZhou et al. 1999 (cases/zhou_1999.toml), dx = {args.dx} m, t = 0 to {args.tf} s; "
           f"{date.today()}, {os.cpu_count()} cores, medians of {args.repeats} alternating runs")
     print(f"before: {speed_before}\nafter:  {speed_after}\n")
-    print("Times in t sqrt(g/H), pressures in rho g H, depths' RMS in H (up to t sqrt(g/H) = 6).\n")
-    print(f"| code | fluid particles | time stepping [s] | whole command [s] | front at H2 / H1 / wall | rise ({exp['rise']:.2f}) | "
-          f"first peak ({exp['peak']:.2f}) | plateau ({exp['plateau']:.2f}) | "
-          f"second-peak time ({exp['second_peak_time']:.2f}) | H1 RMS | H2 RMS |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print(f"Times in t sqrt(g/H), pressures in rho g H at {record_probe(scene).name}, depths' RMS in H (up to "
+          f"t sqrt(g/H) = 6); the record at t0 = {ends} s on its clock (one value, or a / b, in the cells; a range "
+          f"in the headings).\n")
+    print(f"| code | fluid particles | time stepping [s] | whole command [s] | front at H2 / H1 / wall | rise ({exp['rise']}) | "
+          f"mean over 2.9-3.4 ({exp['impact']}) | first peak ({exp['peak']}) | plateau ({exp['plateau']}) | "
+          f"second-peak time ({exp['second_peak_time']}) | H1 RMS | H2 RMS |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, r in rows.items():
         print(f"| {name} | {r['fluid']} | {r['stepping_s']:.1f} | {r['command_s']:.1f} | {r['front_H2']:.2f} / {r['front_H1']:.2f} / "
-              f"{r['front_wall']:.2f} | {r['rise']:.2f} | {r['peak']:.2f} | {r['plateau']:.2f} | "
-              f"{r['second_peak_time']:.2f} | {r['H1_rms']:.3f} | {r['H2_rms']:.3f} |")
+              f"{r['front_wall']:.2f} | {r['rise']:.2f} | {r['impact']:.2f} | {r['peak']:.2f} | {r['plateau']:.2f} | "
+              f"{r['second_peak_time']:.2f} | {' / '.join(f'{x:.3f}' for x in r['H1_rms'])} | "
+              f"{' / '.join(f'{x:.3f}' for x in r['H2_rms'])} |")
     print(f"\nours / PySPH, time stepping: {rows['ours']['stepping_s'] / rows[peer]['stepping_s']:.2f}")
     (out / "results.json").write_text(json.dumps({"date": str(date.today()), "dx": args.dx, "tf": args.tf,
                                                    "overrides": args.set, "machine": [speed_before, speed_after],

@@ -122,9 +122,14 @@ Scene file layout and defaults (``required`` keys have no default)::
     residual_height = "..."             # file (.csv, relative to data/), both probes required
     a = 0.057                           # column width (m), > 0
     n2 = 1.0                            # height / width, > 0
-    H1 = "zhou_1999/depth_H1_x2.725m.csv"   # Zhou: H1, H2 and P, each the data file of
-                                        # that probe (all three required)
-    clock_offset_s = 3.42               # >= 0: the gate's opening on the record's clock
+    H1 = "zhou_1999/depth_H1_x2.725m.csv"   # Zhou: H1, H2 and P1, each the data file of
+                                        # that probe (all three required); P in place of P1
+                                        # compares the pressure record with a probe named P.
+                                        # A "pressure" probe named P_point is compared with
+                                        # the frictionless references (sph.validation)
+    clock_offset_s = [3.37, 3.43]       # the gate's opening on the record's clock (s): one
+                                        # number >= 0, or a range [a, b] with 0 <= a <= b
+                                        # (the comparison at both ends, and the best over it)
 
 Numbers: an integer is accepted where a float is expected; booleans and strings
 never are; NaN and infinities are rejected.  Integers must be integers.  A key whose
@@ -946,8 +951,10 @@ def _parse_probes(value: Any, tank: Tank, h: float) -> tuple[Probe, ...]:
 # $SPH_DATA) and the experiment's scales
 VALIDATION_KINDS = {
     "Martin & Moyce": {"front": "file", "residual_height": "file", "a": "length", "n2": "ratio"},
-    "Zhou": {"H1": "file", "H2": "file", "P": "file", "clock_offset_s": "time"},
+    "Zhou": {"H1": "file", "H2": "file", "P1": "file", "P": "file", "clock_offset_s": "clock"},
 }
+# keys of which a comparison takes exactly one: the probe the pressure record is compared with
+VALIDATION_ONE_OF = {"Zhou": ("P1", "P")}
 
 
 def data_folder() -> Path:
@@ -969,24 +976,54 @@ def _parse_validation(value: Any) -> dict | None:
         allowed = "; ".join(f"{name}: {', '.join(keys)}" for name, keys in VALIDATION_KINDS.items())
         raise SceneError(f"validation.{next(iter(value))}", f"the keys of one experiment are expected ({allowed})")
     keys = VALIDATION_KINDS[kinds[0]]
+    one_of = VALIDATION_ONE_OF.get(kinds[0], ())
     out = {}
     for key in value:
         if key not in keys:
             raise SceneError(f"validation.{key}", f"unknown key for a {kinds[0]} comparison; allowed: "
                                                   f"{', '.join(keys)}")
+    given = [key for key in one_of if key in value]
+    if len(given) > 1:
+        raise SceneError(f"validation.{given[1]}", f"not with validation.{given[0]}: a {kinds[0]} comparison "
+                                                   f"takes one of {', '.join(one_of)}")
     for key, kind in sorted(keys.items(), key=lambda kv: kv[0] not in value):  # given keys first
         full = f"validation.{key}"
         if key not in value:
-            raise SceneError(full, f"required for a {kinds[0]} comparison (its keys: {', '.join(keys)})")
+            if key in one_of:
+                if given:
+                    continue
+                raise SceneError(full, f"required for a {kinds[0]} comparison: one of {', '.join(one_of)}")
+            required = [k for k in keys if k not in one_of] + ([" or ".join(one_of)] if one_of else [])
+            raise SceneError(full, f"required for a {kinds[0]} comparison (its keys: {', '.join(required)})")
         if kind == "file":
             path = _string(full, value[key])
             if os.path.isabs(path) or ".." in Path(path).parts or not path.endswith(".csv"):
                 raise SceneError(full, f"must be a .csv file relative to the data folder, got {path!r}")
             out[key] = path
+        elif kind == "clock":
+            out[key] = _clock(full, value[key])
         else:
             x = _number(full, value[key])
-            out[key] = _check_range(full, x, 0.0, None, kind != "time", False)
+            out[key] = _check_range(full, x, 0.0, None, True, False)
     return out
+
+
+def _clock(key: str, value: Any) -> float | tuple[float, float]:
+    """A clock offset: one number >= 0, or a range [a, b] with 0 <= a <= b."""
+    allowed = "one number >= 0 or a range [a, b] with 0 <= a <= b"
+    if not isinstance(value, (list, tuple)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise SceneError(key, f"expected {allowed}, got {_describe(value)}")
+        return _check_range(key, _number(key, value), 0.0)
+    if len(value) != 2:
+        raise SceneError(key, f"expected {allowed}, got an {_describe(value)}")
+    try:
+        a, b = (_number(key, x) for x in value)
+    except SceneError as err:
+        raise SceneError(key, f"expected {allowed}; {err.problem}") from None
+    if not 0.0 <= a <= b:
+        raise SceneError(key, f"expected {allowed}, got [{_fmt(a)}, {_fmt(b)}]")
+    return a, b
 
 
 # --------------------------------------------------------------------------- #

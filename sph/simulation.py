@@ -9,7 +9,8 @@ Outputs in the run folder:
 - diagnostics.csv: per step dt, iterations, GMRES iterations, last pressure
   change, mean |div u| at the new positions (the step's geometry: interior,
   near walls, near the free surface);
-- summary.json; checkpoint.npz.
+- summary.json (with, for a scene with [validation], the comparison with its
+  experiment, which ``sph run`` also prints); checkpoint.npz.
 A run that blows up or is interrupted stops with a message naming the cause, the
 step, the time and the particle, writes a last frame, a checkpoint and the
 summary (status "diverged: ..." or "interrupted"), and keeps everything it wrote.
@@ -23,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .output import (
+    PROBES_NAME,
     FrameWriter,
     ProbeWriter,
     load_checkpoint,
@@ -287,6 +289,24 @@ def _interrupted(exc):
     return False
 
 
+def comparison(scene, out):
+    """The run's probes in ``out`` against the experiment of the scene's [validation]
+    table (:func:`sph.validation.scene_comparison`), for summary.json; a comparison that
+    cannot be made (a missing data file, a probe overridden away) is {"error": why},
+    with one warning line on stderr: it never fails the run."""
+    from .validation import read_probes, scene_comparison
+
+    try:
+        c = scene_comparison(scene, read_probes(Path(out) / PROBES_NAME))
+        if c is None:
+            raise ValueError("the probes that [validation] names are not all in the scene")
+        return c
+    except Exception as exc:  # noqa: BLE001 - the run stands without its comparison
+        why = f"{type(exc).__name__}: {exc}"
+        print(f"warning: {scene.name}: no comparison with the experiment ({why})", file=sys.stderr)
+        return {"error": why}
+
+
 def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     """Run a validated scene; returns the summary dict (status "completed" or the reason)."""
     out = Path(out_dir or f"runs/{scene.name}")
@@ -430,6 +450,9 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         if phase == "step":
             checkpoint_now()
         result = summary(status, message)
+        if scene.validation and status in ("completed", "stopped"):
+            probes.flush()
+            result["validation"] = comparison(scene, out)
         write_summary(out, result)
     except Exception as exc:  # noqa: BLE001 - the first error is the one to report
         if failure is None:
@@ -438,4 +461,9 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     progress.show(state, stats.iterations[-1] if stats.iterations else 0, force=True)
     if failure is not None:
         raise RunFailed(message) from failure
+    c = result.get("validation")
+    if c and not quiet and "rows" in c:
+        from .validation import format_comparison
+
+        print("\n".join(f"{scene.name} {line}" if k == 0 else line for k, line in enumerate(format_comparison(c))))
     return result

@@ -13,8 +13,11 @@ measures of a completed run and a message. Error columns: ``exp_*`` against the
 experiment the scene's [validation] table names (:func:`sph.validation.scene_errors`),
 ``fem_*`` against the Stokes reference for a closed (lid-driven) tank
 (:func:`sph.femcheck.compare_steady`, a second SPH run to steady state).
-``DIR/pareto.png`` plots the first error measure against wall-clock time with the
-Pareto front marked.
+A scene whose [validation] clock is a range gets each clock-dependent measure at
+both ends (``exp_<measure>@<t0>``) and each such error also at its best over the range
+(``exp_<measure>``).
+``DIR/pareto.png`` plots the first error measure (one without ``@``) against wall-clock
+time with the Pareto front marked.
 
 Values are read as ``sph run --set`` reads them (TOML, else a bare string); a value
 list splits on the commas outside brackets, braces and quotes, so
@@ -275,11 +278,12 @@ def pareto_front(costs, errors):
 
 
 def error_column(rows):
-    """The first error measure (exp_*, then fem_*) any row has a finite value of."""
-    for name in columns(rows, []):
-        if name.startswith(("exp_", "fem_")) and any(math.isfinite(_float(r.get(name))) for r in rows):
-            return name
-    return None
+    """The first error measure (exp_*, then fem_*) any row has a finite value of, one
+    that holds for the whole clock range (no ``@t0`` in its name) before one at an end
+    of it."""
+    names = [name for name in columns(rows, []) if name.startswith(("exp_", "fem_"))
+             and any(math.isfinite(_float(r.get(name))) for r in rows)]
+    return next((name for name in names if "@" not in name), names[0] if names else None)
 
 
 def _log_if_wide(axis_set, values):

@@ -5,19 +5,23 @@ Scalings (data/README.md):
   residual height at the back wall: tau = t sqrt(g/a), h / (n^2 a).
   The model's front is the leading edge of its farthest particle's cell
   (probe x + dx/2), so that Z = 1 at t = 0 as in the experiment.
-- Zhou et al.: the gate opens at t0 = 3.42 s on the experiment's clock, one offset
-  for all three files (data/README.md gives the reason); T = t sqrt(g/H), h/H,
-  p/(rho g H).
+- Zhou et al.: the gate opens at t0 on the experiment's clock, one offset for all three
+  files, known only to the range ZHOU_T0_RANGE (data/README.md gives the reasons);
+  T = (t - t0) sqrt(g/H), h/H, p/(rho g H). The pressure record is compared with the
+  wall probe at 0.2 H (the literature's P1), the frictionless references
+  (ZHOU_REFERENCES) with the wall point at the sensor's centre, z = 0.16 m.
 """
 
 import numpy as np
 
 from .scene import data_folder
 
-ZHOU_T0 = 3.42  # s, opening of the gate on the experiment's clock
+ZHOU_T0_RANGE = (3.37, 3.43)  # s, the gate's opening on the experiment's clock
+ZHOU_T0_STEP = 0.005  # s between the clock offsets over which a range's best value is taken
 ZHOU_H = 0.6  # m
 ZHOU_FILES = {"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
-              "P": "zhou_1999/wall_pressure_z0.16m.csv"}
+              "P1": "zhou_1999/wall_pressure_z0.16m.csv"}
+ZHOU_GAUGES = ("H1", "H2")  # the depth gauges; the other record is the wall pressure
 MARTIN_MOYCE_UPTO = 3.0  # errors over the experimental points up to T = 3 and tau = 3
 MARTIN_MOYCE_DELAYS = np.round(np.arange(0.0, 0.3501, 0.01), 2)  # start delays tried, in T
 ZHOU_UPTO = 6.0  # depth errors over the points up to t sqrt(g/H) = 6
@@ -47,6 +51,16 @@ ZHOU_H2_X = 2.228  # m, gauge H2 from the left wall
 # the model's wall pressure is read as a sensor of this time resolution (t sqrt(g/H); 25 ms):
 # the digitised record has a sample every 0.044, so it holds nothing shorter than about 0.1
 ZHOU_SENSOR_WINDOW = 0.1
+# a depth gauge is wet above 0.02 H (0.012 m: twice the dry record's offset of 0.005-0.006 m),
+# held for 0.1 in t sqrt(g/H) (a drop or a digitised spike that passes the gauge is not
+# its arrival)
+ZHOU_WET = 0.02
+ZHOU_WET_HOLD = 0.1
+ZHOU_BETWEEN = (3.0, 5.0)  # the gauges between the surge and the reflected bore, in t sqrt(g/H)
+ZHOU_BORE_AFTER = 4.0  # the reflected bore is looked for after the surge has passed H1
+ZHOU_BORE_RISE = 0.1  # h/H: the bore lifts H1 this far above its mean over ZHOU_BETWEEN
+ZHOU_ONSET = 0.1  # p/(rho g H): the wall pressure's onset, where the sensor first exceeds it
+ZHOU_RMS_STEP = 0.01  # t sqrt(g/H) between the times a depth RMS over a window is taken at
 
 
 def data_dir():
@@ -92,14 +106,28 @@ def koshizuka_oka_model(time, front, front0, L, g=9.81):
     return np.asarray(time) * np.sqrt(2.0 * g / L), 1.0 + (np.asarray(front) - front0) / L
 
 
-def zhou(files=ZHOU_FILES, t0=ZHOU_T0, H=ZHOU_H, rho=1000.0, g=9.81):
-    """Experimental H1, H2 (T, h/H) and wall pressure (T, p/(rho g H)); ``files``
-    maps H1, H2, P to data files, ``t0`` is the gate opening on their clock."""
+def zhou(t0, files=ZHOU_FILES, H=ZHOU_H, rho=1000.0, g=9.81):
+    """Experimental H1, H2 (T, h/H) and wall pressure P (T, p/(rho g H)), with the
+    gate opening at ``t0`` [s] on their clock; ``files`` maps H1, H2 and the pressure
+    probe (P1, or P) to data files."""
     out = {}
-    for name, scale in (("H1", H), ("H2", H), ("P", rho * g * H)):
-        t, v = load(files[name])
-        out[name] = ((t - t0) * np.sqrt(g / H), v / scale)
+    for name, relative in files.items():
+        t, v = load(relative)
+        out[name if name in ZHOU_GAUGES else "P"] = ((t - t0) * np.sqrt(g / H),
+                                                     v / (H if name in ZHOU_GAUGES else rho * g * H))
     return out
+
+
+def clock_offsets(offset, step=ZHOU_T0_STEP):
+    """(the ends, the offsets sampled every ``step`` from the first end to the last, both
+    included) of a clock offset: one number, or a range [a, b] with a <= b."""
+    if np.ndim(offset) == 0:
+        return (float(offset),), (float(offset),)
+    a, b = (float(x) for x in offset)
+    grid = a + step * np.arange(int(np.floor((b - a) / step + 1e-9)) + 1)
+    if b - grid[-1] > 1e-9:
+        grid = np.append(grid, b)
+    return tuple(dict.fromkeys((a, b))), tuple(float(round(x, 9)) for x in grid)
 
 
 def zhou_references(H=ZHOU_H, rho=1000.0, g=9.81):
@@ -245,6 +273,80 @@ def high_pass_rms(t, p, width=0.2):
     return float(np.sqrt(np.sum(0.5 * (di[1:] + di[:-1]) * np.diff(ti)) / duration))
 
 
+def _finite(t, y):
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    keep = np.isfinite(t) & np.isfinite(y)
+    return t[keep], y[keep]
+
+
+def held_crossing(t, y, level, after=-np.inf, hold=0.0):
+    """The first time from ``after`` on at which y rises above ``level`` and stays above
+    it: over consecutive samples spanning at least ``hold``, or to the series' end. The
+    time is interpolated linearly between the last sample at or below the level and the
+    first above it (not before ``after``; the first sample from ``after`` on where y is
+    above the level there already); NaN where y never does."""
+    t, y = _finite(t, y)
+    above = y > level
+    i, n = int(np.searchsorted(t, after)), t.size
+    while i < n:
+        if not above[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and above[j + 1]:
+            j += 1
+        if t[j] - t[i] >= hold or j == n - 1:
+            if i == 0 or above[i - 1]:  # above from the first sample looked at
+                return float(t[i])
+            cross = t[i - 1] + (level - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1])
+            return float(max(cross, after))
+        i = j + 1
+    return float("nan")
+
+
+def first_arrival(T, h, threshold=ZHOU_WET, hold=ZHOU_WET_HOLD):
+    """When a depth gauge h(T) [h/H] first wets: h rises above ``threshold`` (0.02 H)
+    and holds for ``hold`` (:func:`held_crossing`)."""
+    return held_crossing(T, h, threshold, hold=hold)
+
+
+def covered_mean(T, h, window):
+    """Duration-weighted mean of h over T in ``window`` (:func:`box_mean`); NaN unless
+    the series covers the whole window."""
+    T, h = _finite(T, h)
+    if T.size < 2 or T[0] > window[0] or T[-1] < window[1]:
+        return float("nan")
+    return float(box_mean(T, h, 0.5 * (window[0] + window[1]), window[1] - window[0]))
+
+
+def bore_arrival(T, h, window=ZHOU_BETWEEN, rise=ZHOU_BORE_RISE, after=ZHOU_BORE_AFTER, hold=ZHOU_WET_HOLD):
+    """When the bore reflected from the far wall reaches a gauge h(T) [h/H]: the first
+    time after T = ``after`` (4: the surge has passed) at which h rises ``rise`` (0.1 H)
+    above its own mean over ``window`` (3-5, between the surge and the bore:
+    :func:`covered_mean`) and holds for ``hold`` (:func:`held_crossing`). A level of the
+    gauge's own, not a fixed depth, so that a model that is shallower or deeper behind
+    the surge is timed by the same jump."""
+    level = covered_mean(T, h, window)
+    return held_crossing(T, h, level + rise, after=after, hold=hold) if np.isfinite(level) else float("nan")
+
+
+def window_rms(model, experiment, window=ZHOU_BETWEEN, step=ZHOU_RMS_STEP):
+    """RMS over time of model - experiment for T in ``window``: both series
+    interpolated linearly every ``step`` (so that the record's uneven sampling weighs
+    nothing); NaN unless both cover the whole window."""
+    (tm, ym), (te, ye) = _finite(*model), _finite(*experiment)
+    if min(tm.size, te.size) < 2 or max(tm[0], te[0]) > window[0] or min(tm[-1], te[-1]) < window[1]:
+        return float("nan")
+    grid = np.linspace(window[0], window[1], int(round((window[1] - window[0]) / step)) + 1)
+    return float(np.sqrt(np.mean((np.interp(grid, tm, ym) - np.interp(grid, te, ye)) ** 2)))
+
+
+def range_distance(value, bounds):
+    """How far ``value`` lies outside [min(bounds), max(bounds)]: 0 inside."""
+    lo, hi = min(bounds), max(bounds)
+    return float(max(lo - value, value - hi, 0.0)) if np.isfinite(value) else float("nan")
+
+
 def sloshing_mode(length, depth, g=9.81):
     """The first sloshing mode of a tank of ``length`` filled to ``depth`` (linear
     theory): (k, omega, period), k = pi / length, omega^2 = g k tanh(k depth)."""
@@ -309,19 +411,29 @@ def martin_moyce_errors(model, experiment, upto=MARTIN_MOYCE_UPTO):
 
 def zhou_errors(model, experiment, upto=ZHOU_UPTO, window=ZHOU_SENSOR_WINDOW):
     """Zhou's measures (as from :func:`zhou_model` and :func:`zhou`): :func:`compare`
-    of H1 and H2 up to T = ``upto``; (model, experiment) pairs of the wall pressure's
-    first rise time, first peak (time, value), plateau mean and second peak (time,
-    value), the model's pressure read through a sensor of time resolution ``window``
-    (:func:`moving_average`); the raw model pressure's noise."""
+    of H1 and H2 up to T = ``upto`` and their RMS over ZHOU_BETWEEN
+    (:func:`window_rms`: "H1_between", "H2_between"); (model, experiment) pairs of
+    each gauge's first arrival (:func:`first_arrival`: "H1_arrival", "H2_arrival"),
+    the reflected bore's arrival at H1 (:func:`bore_arrival`: "H1_bore"), the wall
+    pressure's first rise time, first peak (time, value), mean over ZHOU_IMPACT
+    ("impact"), plateau mean and second peak (time, value), the model's pressure read
+    through a sensor of time resolution ``window`` (:func:`moving_average`); the raw
+    model pressure's noise."""
     sensor = moving_average(*model["P"], window)
-    return {"H1": compare(model["H1"], experiment["H1"], upto=upto),
-            "H2": compare(model["H2"], experiment["H2"], upto=upto),
-            "rise": (first_rise(*sensor), first_rise(*experiment["P"])),
-            "peak": (first_peak(*sensor), first_peak(*experiment["P"])),
-            "plateau": (window_mean(*sensor, ZHOU_PLATEAU), window_mean(*experiment["P"], ZHOU_PLATEAU)),
-            "second_peak": (window_peak(*sensor, ZHOU_SECOND_PEAK),
-                            window_peak(*experiment["P"], ZHOU_SECOND_PEAK)),
-            "noise": high_pass_rms(*model["P"])}
+    out = {"H1": compare(model["H1"], experiment["H1"], upto=upto),
+           "H2": compare(model["H2"], experiment["H2"], upto=upto),
+           "rise": (first_rise(*sensor), first_rise(*experiment["P"])),
+           "peak": (first_peak(*sensor), first_peak(*experiment["P"])),
+           "impact": (window_mean(*sensor, ZHOU_IMPACT), window_mean(*experiment["P"], ZHOU_IMPACT)),
+           "plateau": (window_mean(*sensor, ZHOU_PLATEAU), window_mean(*experiment["P"], ZHOU_PLATEAU)),
+           "second_peak": (window_peak(*sensor, ZHOU_SECOND_PEAK),
+                           window_peak(*experiment["P"], ZHOU_SECOND_PEAK)),
+           "noise": high_pass_rms(*model["P"]),
+           "H1_bore": (bore_arrival(*model["H1"]), bore_arrival(*experiment["H1"]))}
+    for gauge in ZHOU_GAUGES:
+        out[f"{gauge}_arrival"] = (first_arrival(*model[gauge]), first_arrival(*experiment[gauge]))
+        out[f"{gauge}_between"] = window_rms(model[gauge], experiment[gauge])
+    return out
 
 
 def tip_depth(T, h):
@@ -332,26 +444,231 @@ def tip_depth(T, h):
 def zhou_impact(model, experiment, window=ZHOU_SENSOR_WINDOW):
     """The impact's measures as (model, experiment) pairs (as from :func:`zhou_model`
     and :func:`zhou`): H1's depth just behind the surge tip (:func:`tip_depth`), the
-    wall pressure's first rise (:func:`first_rise`) and its mean over ZHOU_IMPACT, the
-    model's pressure read through a sensor of time resolution ``window``."""
+    wall pressure's first rise (:func:`first_rise`), its mean over ZHOU_IMPACT and its
+    plateau mean (ZHOU_PLATEAU), the model's pressure read through a sensor of time
+    resolution ``window``."""
     m = sensor_measures(*model["P"], window)
     return {"tip_depth": (tip_depth(*model["H1"]), tip_depth(*experiment["H1"])),
             "rise": (m["rise"], first_rise(*experiment["P"])),
-            "impact": (m["impact"], window_mean(*experiment["P"], ZHOU_IMPACT))}
+            "impact": (m["impact"], window_mean(*experiment["P"], ZHOU_IMPACT)),
+            "plateau": (m["plateau"], window_mean(*experiment["P"], ZHOU_PLATEAU))}
 
 
 def sensor_measures(T, p, window=ZHOU_SENSOR_WINDOW):
     """A simulated wall pressure (T, p/(rho g H)) read through a sensor of time
-    resolution ``window`` (:func:`moving_average`): its first rise, its mean over
-    ZHOU_IMPACT and its plateau mean (ZHOU_PLATEAU)."""
+    resolution ``window`` (:func:`moving_average`): its onset (first above ZHOU_ONSET),
+    its first rise (above 0.25), its mean over ZHOU_IMPACT and its plateau mean
+    (ZHOU_PLATEAU)."""
     sensor = moving_average(T, p, window)
-    return {"rise": first_rise(*sensor), "impact": window_mean(*sensor, ZHOU_IMPACT),
-            "plateau": window_mean(*sensor, ZHOU_PLATEAU)}
+    return {"onset": first_rise(*sensor, threshold=ZHOU_ONSET), "rise": first_rise(*sensor),
+            "impact": window_mean(*sensor, ZHOU_IMPACT), "plateau": window_mean(*sensor, ZHOU_PLATEAU)}
+
+
+def reference_measures(window=ZHOU_SENSOR_WINDOW):
+    """(smallest, largest) over the frictionless references (:func:`zhou_references`)
+    of each of their :func:`sensor_measures`."""
+    m = [sensor_measures(*ref["P"], window) for ref in zhou_references().values()]
+    return {key: (min(x[key] for x in m), max(x[key] for x in m)) for key in m[0]}
 
 
 def read_probes(path):
     """probes.csv as a structured array (one field per column, at least 1-D)."""
     return np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True))
+
+
+# Zhou's measures in scene_errors, {p} the pressure probe of the [validation] table, by
+# how they depend on the clock: "error" on it, smaller is better (a range of clock
+# offsets gives each end and the best over the range), "clock" on it (each end), "once"
+# not at all (the model's own, or a record's measure that moves with the clock).
+ZHOU_MEASURES = (
+    ("H1_rms", "error"), ("H2_rms", "error"), ("{p}_rise_error", "error"), ("{p}_peak_time_error", "error"),
+    ("{p}_peak_error", "once"), ("{p}_plateau_error", "error"), ("{p}_second_peak_time_error", "error"),
+    ("{p}_noise", "once"), ("{p}_impact_error", "error"),
+    ("{p}_rise", "once"), ("{p}_impact", "once"), ("{p}_plateau", "once"),
+    ("{p}_rise_record", "clock"), ("{p}_impact_record", "clock"), ("{p}_plateau_record", "clock"),
+    ("H1_between_rms", "error"), ("H2_between_rms", "error"),
+    ("H1_arrival", "once"), ("H2_arrival", "once"), ("H1_arrival_record", "clock"), ("H2_arrival_record", "clock"),
+    ("H1_arrival_lead", "clock"), ("H2_arrival_lead", "clock"),
+    ("H1_bore", "once"), ("H1_bore_record", "clock"), ("H1_bore_error", "error"),
+)
+ZHOU_POINT = "P_point"  # the probe at the sensor's centre that is held to the frictionless references
+ZHOU_POINT_MEASURES = ("onset", "impact", "plateau")
+
+
+def zhou_measures(e, p="P1"):
+    """The flat measures of ZHOU_MEASURES from :func:`zhou_errors` ``e`` at one clock
+    offset, ``p`` the pressure probe's name. Times in t sqrt(g/H), depths in H,
+    pressures in rho g H. Errors: the RMS of the depths up to ZHOU_UPTO and over
+    ZHOU_BETWEEN; |model - record| of the rise, peak and second-peak times and of the
+    bore's arrival; |model/record - 1| of the mean over ZHOU_IMPACT ("impact") and of
+    the plateau; |model - record| of the first peak's value. The model's rise, impact,
+    plateau, arrivals and bore, the record's (``_record``), and each gauge's lead,
+    record - model (positive where the model arrives first)."""
+    (rise_m, rise_e), ((tm, pm), (te, pe)) = e["rise"], e["peak"]
+    (impact_m, impact_e), (plat_m, plat_e) = e["impact"], e["plateau"]
+    ((t2m, _), (t2e, _)), (bore_m, bore_e) = e["second_peak"], e["H1_bore"]
+    out = {"H1_rms": e["H1"]["rms"], "H2_rms": e["H2"]["rms"], f"{p}_rise_error": abs(rise_m - rise_e),
+           f"{p}_peak_time_error": abs(tm - te), f"{p}_peak_error": abs(pm - pe),
+           f"{p}_plateau_error": abs(plat_m / plat_e - 1.0), f"{p}_second_peak_time_error": abs(t2m - t2e),
+           f"{p}_noise": e["noise"], f"{p}_impact_error": abs(impact_m / impact_e - 1.0),
+           f"{p}_rise": rise_m, f"{p}_impact": impact_m, f"{p}_plateau": plat_m,
+           f"{p}_rise_record": rise_e, f"{p}_impact_record": impact_e, f"{p}_plateau_record": plat_e,
+           "H1_bore": bore_m, "H1_bore_record": bore_e, "H1_bore_error": abs(bore_m - bore_e)}
+    for gauge in ZHOU_GAUGES:
+        arrival_m, arrival_e = e[f"{gauge}_arrival"]
+        out.update({f"{gauge}_between_rms": e[f"{gauge}_between"], f"{gauge}_arrival": arrival_m,
+                    f"{gauge}_arrival_record": arrival_e, f"{gauge}_arrival_lead": arrival_e - arrival_m})
+    return out
+
+
+def point_measures(T, p, references):
+    """P_point's :func:`sensor_measures` (onset, impact, plateau: ``P_point_<measure>``)
+    and each one's distance to the frictionless references' range (``references``, as
+    from :func:`reference_measures`; ``P_point_<measure>_error``, 0 inside it)."""
+    m = sensor_measures(T, p)
+    out = {f"{ZHOU_POINT}_{k}": m[k] for k in ZHOU_POINT_MEASURES}
+    out.update({f"{ZHOU_POINT}_{k}_error": range_distance(m[k], references[k]) for k in ZHOU_POINT_MEASURES})
+    return out
+
+
+def clock_key(key, t0):
+    """``key@t0``, t0 [s] in the shortest form (``P1_rise_error@3.37``)."""
+    return f"{key}@{t0:g}"
+
+
+def over_the_clock(measures_at, kinds, ends, grid):
+    """Flat {key: value} of measures that depend on the clock: ``measures_at`` maps each
+    offset of ``grid`` to its {key: value}, ``kinds`` gives each key's kind (as in
+    ZHOU_MEASURES). One offset: every key as it is. A range (``ends``, the offsets of
+    ``grid`` between them): "once" keys as at the first end, "clock" keys at each end
+    (``key@t0``), "error" keys at each end and, under the key itself, their smallest
+    value over ``grid``."""
+    first = measures_at[ends[0]]
+    if len(grid) == 1:
+        return {key: first[key] for key in kinds}
+    out = {}
+    for key, kind in kinds.items():
+        if kind == "once":
+            out[key] = first[key]
+            continue
+        if kind == "error":
+            values = [measures_at[t0][key] for t0 in grid if np.isfinite(measures_at[t0][key])]
+            out[key] = min(values) if values else float("nan")
+        out.update({clock_key(key, t0): measures_at[t0][key] for t0 in ends})
+    return out
+
+
+# (label, model key, record key, error key) of the comparison's table; {p} is the pressure
+# probe. The error of an arrival is the model's lead, record - model.
+ZHOU_ROWS = (
+    ("H1 depth RMS, T <= 6 [H]", None, None, "H1_rms"),
+    ("H2 depth RMS, T <= 6 [H]", None, None, "H2_rms"),
+    ("H1 depth RMS, T in [3, 5] [H]", None, None, "H1_between_rms"),
+    ("H2 depth RMS, T in [3, 5] [H]", None, None, "H2_between_rms"),
+    ("H1 wets (h > 0.02 H), error: lead [T]", "H1_arrival", "H1_arrival_record", "H1_arrival_lead"),
+    ("H2 wets (h > 0.02 H), error: lead [T]", "H2_arrival", "H2_arrival_record", "H2_arrival_lead"),
+    ("H1 reflected bore arrives [T]", "H1_bore", "H1_bore_record", "H1_bore_error"),
+    ("{p} rise (p > 0.25 rho g H) [T]", "{p}_rise", "{p}_rise_record", "{p}_rise_error"),
+    ("{p} mean, T in [2.9, 3.4] [rho g H], relative", "{p}_impact", "{p}_impact_record", "{p}_impact_error"),
+    ("{p} plateau, T in [3.5, 5] [rho g H], relative", "{p}_plateau", "{p}_plateau_record", "{p}_plateau_error"),
+    ("{p} first peak [rho g H]", None, None, "{p}_peak_error"),
+    ("{p} first-peak time [T]", None, None, "{p}_peak_time_error"),
+    ("{p} second-peak time [T]", None, None, "{p}_second_peak_time_error"),
+    ("{p} noise [rho g H]", "{p}_noise", None, None),
+)
+ZHOU_POINT_ROWS = (  # (label, measure): against the frictionless references' range
+    ("P_point onset (p > 0.1 rho g H) [T]", "onset"),
+    ("P_point mean, T in [2.9, 3.4] [rho g H]", "impact"),
+    ("P_point plateau, T in [3.5, 5] [rho g H]", "plateau"),
+)
+ZHOU_LEGEND = ("error: |model - record|, |model/record - 1| where relative; a gauge's lead: record - model "
+               "(> 0: the model wets first); P_point: the distance to the frictionless references' range")
+MARTIN_MOYCE_LEGEND = ("the front and the height against the measured points up to T = 3 "
+                       "(sph.validation.martin_moyce_errors)")
+MARTIN_MOYCE_ROWS = (  # (label, error key)
+    ("front, largest relative error", "front_max_relative"), ("front RMS [a]", "front_rms"),
+    ("front, smallest lead (relative)", "front_lead"), ("front, best start delay [T]", "front_delay"),
+    ("front after the delay, largest relative error", "front_delayed_max_relative"),
+    ("residual height, largest relative error", "height_max_relative"), ("residual height RMS", "height_rms"),
+)
+
+
+def _row(label, model=None, record=None, error=None, best=None, references=None):
+    return {"measure": label, "model": model, "record": record, "error": error, "best": best,
+            "references": references}
+
+
+def zhou_rows(errors, p, ends, references=None):
+    """The comparison table's rows (ZHOU_ROWS, then ZHOU_POINT_ROWS where ``references``
+    are given) from the flat ``errors`` of :func:`over_the_clock`: each {"measure",
+    "model", "record" and "error" (one value per end of the clock, or None), "best"
+    (the smallest error over a range, or None), "references" ((smallest, largest), or
+    None)}."""
+    kinds = {key.format(p=p): kind for key, kind in ZHOU_MEASURES}
+    ranged = len(ends) > 1
+
+    def at_ends(key):
+        if key is None:
+            return None
+        if kinds[key] == "once" or not ranged:
+            return [errors[key]] * len(ends)
+        return [errors[clock_key(key, t0)] for t0 in ends]
+
+    rows = []
+    for label, model, record, error in ZHOU_ROWS:
+        model, record, error = (k.format(p=p) if k else None for k in (model, record, error))
+        best = errors[error] if ranged and error and kinds[error] == "error" else None
+        rows.append(_row(label.format(p=p), errors[model] if model else None, at_ends(record), at_ends(error), best))
+    if references is not None:
+        for label, k in ZHOU_POINT_ROWS:
+            rows.append(_row(label, errors[f"{ZHOU_POINT}_{k}"], error=[errors[f"{ZHOU_POINT}_{k}_error"]] * len(ends),
+                             references=list(references[k])))
+    return rows
+
+
+def scene_comparison(scene, probes):
+    """A run's probes (:func:`read_probes`) against the experiment the scene's
+    [validation] table names: {"experiment", "clock_offset_s" (the ends of the
+    clock's range, or its one value, in a list; None where there is no clock),
+    "errors" (:func:`scene_errors`), "rows" (the table :func:`format_comparison`
+    prints: :func:`zhou_rows`), "legend" (what its errors are)}. None when the table
+    names no experiment or the probes it names are not in ``probes``. Raises
+    FileNotFoundError when a data file is missing."""
+    v = scene.validation or {}
+    g = scene.gravity_magnitude
+    missing = [k for k in ("front", "residual_height", "H1", "H2", "P", "P1") if k in v and k not in probes.dtype.names]
+    if missing:  # a scene whose probes were overridden away: nothing to compare
+        return None
+    if all(k in v for k in ("a", "n2", "front", "residual_height")):
+        experiment = {"front": load(v["front"]), "height": load(v["residual_height"])}
+        model = martin_moyce_model(probes["time"], probes["front"], probes["residual_height"],
+                                   v["a"], v["n2"], scene.numerics.dx, g=g)
+        e = martin_moyce_errors(model, experiment)
+        errors = {"front_max_relative": e["front"]["max_relative"], "front_rms": e["front"]["rms"],
+                  "front_lead": e["lead"], "front_delay": e["delay"][0],
+                  "front_delayed_max_relative": e["delay"][1],
+                  "height_max_relative": e["height"]["max_relative"], "height_rms": e["height"]["rms"]}
+        return {"experiment": "Martin & Moyce 1952", "clock_offset_s": None, "errors": errors,
+                "rows": [_row(label, error=[errors[key]]) for label, key in MARTIN_MOYCE_ROWS],
+                "legend": MARTIN_MOYCE_LEGEND}
+    if "clock_offset_s" in v and "H1" in v and "H2" in v and ("P1" in v or "P" in v):
+        p = "P1" if "P1" in v else "P"
+        H, rho = scene.water_height, scene.fluid.density
+        ends, grid = clock_offsets(v["clock_offset_s"])
+        model = zhou_model(probes["time"], probes["H1"], probes["H2"], probes[p], H=H, rho=rho, g=g)
+        files = {k: v[k] for k in ("H1", "H2", p)}
+        measures_at = {t0: zhou_measures(zhou_errors(model, zhou(t0, files, H=H, rho=rho, g=g)), p)
+                       for t0 in dict.fromkeys((*ends, *grid))}
+        errors = over_the_clock(measures_at, {key.format(p=p): kind for key, kind in ZHOU_MEASURES}, ends, grid)
+        references = None
+        if ZHOU_POINT in probes.dtype.names:
+            references = reference_measures()
+            T, point = zhou_model(probes["time"], probes["H1"], probes["H2"], probes[ZHOU_POINT],
+                                  H=H, rho=rho, g=g)["P"]
+            errors.update(point_measures(T, point, references))
+        return {"experiment": "Zhou et al. 1999", "clock_offset_s": list(ends), "errors": errors,
+                "rows": zhou_rows(errors, p, ends, references), "legend": ZHOU_LEGEND}
+    return None
 
 
 def scene_errors(scene, probes):
@@ -361,34 +678,64 @@ def scene_errors(scene, probes):
     Martin & Moyce (the table has a, n2 and the data files of the probes front and
     residual_height): front_max_relative, front_rms, front_lead, front_delay,
     front_delayed_max_relative, height_max_relative, height_rms.
-    Zhou (the table has clock_offset_s and the data files of H1, H2, P):
-    H1_rms, H2_rms, P_rise_error, P_peak_time_error, P_second_peak_time_error (in
-    t sqrt(g/H)), P_peak_error, P_plateau_error (relative: |model/exp - 1|), P_noise.
+
+    Zhou (the table has clock_offset_s and the data files of H1, H2 and the pressure
+    probe p, P1 or P): :func:`zhou_measures`, in t sqrt(g/H), H and rho g H:
+    H1_rms, H2_rms, p_rise_error, p_peak_time_error, p_peak_error, p_plateau_error,
+    p_second_peak_time_error, p_noise, p_impact_error; the model's p_rise, p_impact,
+    p_plateau and the record's p_rise_record, p_impact_record, p_plateau_record;
+    H1_between_rms, H2_between_rms (over ZHOU_BETWEEN); H1_arrival, H2_arrival (the
+    model's, :func:`first_arrival`), H1_arrival_record, H2_arrival_record,
+    H1_arrival_lead, H2_arrival_lead (record - model); H1_bore (the model's,
+    :func:`bore_arrival`), H1_bore_record, H1_bore_error. With a clock_offset_s range
+    [a, b], each measure that depends on the clock also at both ends, ``key@a`` and
+    ``key@b`` (:func:`clock_key`), and each error under its own key the smallest over
+    the range, sampled every ZHOU_T0_STEP (:func:`over_the_clock`). With a probe named
+    P_point: :func:`point_measures` against the frictionless references.
+
     {} too when the probes the table names are not in ``probes``. Raises
     FileNotFoundError when a data file is missing.
     """
-    v = scene.validation or {}
-    g = scene.gravity_magnitude
-    missing = [k for k in ("front", "residual_height", "H1", "H2", "P") if k in v and k not in probes.dtype.names]
-    if missing:  # a scene whose probes were overridden away: nothing to compare
-        return {}
-    if all(k in v for k in ("a", "n2", "front", "residual_height")):
-        experiment = {"front": load(v["front"]), "height": load(v["residual_height"])}
-        model = martin_moyce_model(probes["time"], probes["front"], probes["residual_height"],
-                                   v["a"], v["n2"], scene.numerics.dx, g=g)
-        e = martin_moyce_errors(model, experiment)
-        return {"front_max_relative": e["front"]["max_relative"], "front_rms": e["front"]["rms"],
-                "front_lead": e["lead"], "front_delay": e["delay"][0], "front_delayed_max_relative": e["delay"][1],
-                "height_max_relative": e["height"]["max_relative"], "height_rms": e["height"]["rms"]}
-    if all(k in v for k in ("clock_offset_s", "H1", "H2", "P")):
-        H, rho = scene.water_height, scene.fluid.density
-        experiment = zhou({k: v[k] for k in ("H1", "H2", "P")}, t0=v["clock_offset_s"], H=H, rho=rho, g=g)
-        model = zhou_model(probes["time"], probes["H1"], probes["H2"], probes["P"], H=H, rho=rho, g=g)
-        e = zhou_errors(model, experiment)
-        (rise_m, rise_e), ((tm, pm), (te, pe)) = e["rise"], e["peak"]
-        (plat_m, plat_e), ((t2m, _), (t2e, _)) = e["plateau"], e["second_peak"]
-        return {"H1_rms": e["H1"]["rms"], "H2_rms": e["H2"]["rms"], "P_rise_error": abs(rise_m - rise_e),
-                "P_peak_time_error": abs(tm - te), "P_peak_error": abs(pm - pe),
-                "P_plateau_error": abs(plat_m / plat_e - 1.0), "P_second_peak_time_error": abs(t2m - t2e),
-                "P_noise": e["noise"]}
-    return {}
+    comparison = scene_comparison(scene, probes)
+    return comparison["errors"] if comparison else {}
+
+
+def _cell(value, width=13):
+    if value is None:
+        return " " * width
+    if isinstance(value, str):
+        return f"{value:>{width}}"
+    return f"{value:>{width}.3f}" if np.isfinite(value) else f"{'-':>{width}}"
+
+
+def format_comparison(comparison):
+    """The lines of :func:`scene_comparison`'s table: measure, model, the record at
+    each end of the clock (the frictionless references' range for P_point), the error
+    at each end and, for a range, the best over it ("-": not measured, e.g. a run too
+    short for the measure's window); the model and record columns only where a row
+    has them."""
+    rows = comparison["rows"]
+    ends = comparison["clock_offset_s"] or [None]
+    ranged = len(ends) > 1
+    at = [f"@{t0:g}" if ranged else "" for t0 in ends]
+    with_model = any(r["model"] is not None for r in rows)
+    with_record = any(r["record"] is not None or r["references"] is not None for r in rows)
+    width = max(len(r["measure"]) for r in rows) + 2
+    head = ([_cell("model")] if with_model else []) + ([_cell("record" + a) for a in at] if with_record else [])
+    head += [_cell("error" + a) for a in at] + ([_cell("best")] if ranged else [])
+    if comparison["clock_offset_s"] is None:
+        title = f"against {comparison['experiment']}:"
+    else:
+        title = (f"against {comparison['experiment']}, the gate opening at t0 = "
+                 f"{' and '.join(f'{t0:g}' for t0 in ends)} s on the record's clock (T = t sqrt(g/H)):")
+    lines = [title, f"{'measure':<{width}}" + "".join(head)]
+    for r in rows:
+        if r["references"] is not None:
+            record = [f"{r['references'][0]:.2f}-{r['references'][1]:.2f}"] * len(ends)
+        else:
+            record = r["record"] or [None] * len(ends)
+        cells = [_cell(r["model"])] if with_model else []
+        cells += [_cell(x) for x in record] if with_record else []
+        cells += [_cell(x) for x in (r["error"] or [None] * len(ends))] + ([_cell(r["best"])] if ranged else [])
+        lines.append((f"{r['measure']:<{width}}" + "".join(cells)).rstrip())
+    return lines + [comparison["legend"]]

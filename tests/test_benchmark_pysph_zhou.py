@@ -43,11 +43,27 @@ def test_wall_pressure_is_the_first_layers_mean_over_the_band():
         bench.wall_pressure(bx, by, bp, W, dx, (0.5, 0.6))
 
 
+def test_the_point_pressure_is_linear_between_the_first_layers_particles():
+    bench = load("pysph_zhou.py")
+    dx, W = 0.0118, 3.22
+    ys = np.arange(0.0, 0.4, dx) + dx / 2
+    bx = np.concatenate([np.full(ys.size, W + dx / 2), np.full(ys.size, W + 1.5 * dx)])
+    by = np.concatenate([ys, ys])
+    bp = np.stack([np.concatenate([3 * ys + 1, 0 * ys]), np.concatenate([-ys, 100 + ys])])  # linear in y
+    assert bench.wall_point_pressure(bx, by, bp, W, dx, 0.12) == pytest.approx([3 * 0.12 + 1, -0.12])
+    with pytest.raises(ValueError, match="first layer"):
+        bench.wall_point_pressure(bx, by, bp, W, dx, 0.5)
+
+
 def test_measures_of_the_records_own_depths_are_exact():
+    """The record's own series, as the model, at the first end of the case file's clock:
+    H1 exact there (and not at the other end), the record's values one per end."""
     bench = load("pysph_zhou.py")
     scene = load_scene("zhou_1999")
     v = scene.validation
-    e = V.zhou(files={k: v[k] for k in ("H1", "H2", "P")}, t0=v["clock_offset_s"])
+    ends, _ = V.clock_offsets(v["clock_offset_s"])
+    assert len(ends) == 2 and bench.record_probe(scene).name == "P1"
+    e = V.zhou(ends[0], files={k: v[k] for k in ("H1", "H2", "P1")})
     T, H1 = e["H1"]  # the model at the record's own times: H1 exact
     t = T / np.sqrt(9.81 / V.ZHOU_H)
     H1 = H1 * V.ZHOU_H
@@ -55,8 +71,10 @@ def test_measures_of_the_records_own_depths_are_exact():
     P = np.interp(T, *e["P"]) * 1000.0 * 9.81 * V.ZHOU_H
     front = 1.19 + 0.8 * t  # reaches H2 (2.228 m) at t = 1.2975 s
     m = bench.measures(scene, t, H1, H2, P, front)
-    assert m["H1_rms"] < 1e-12 and 0.0 < m["H2_rms"] < 0.05
+    assert m["clock_offset_s"] == list(ends)
+    assert m["H1_rms"][0] < 1e-12 < m["H1_rms"][1] and 0.0 < m["H2_rms"][0] < 0.05
     T_H2 = (2.228 - 1.19) / 0.8 * np.sqrt(9.81 / V.ZHOU_H)
     assert T[T < T_H2].max() <= m["front_H2"] <= T[T >= T_H2].min()
     assert np.isnan(bench.arrival(T, front, 10.0))
-    assert m["experiment"]["rise"] == pytest.approx(2.56, abs=0.01)
+    record = [V.first_rise(*V.zhou(t0)["P"]) for t0 in ends]
+    assert m["experiment"]["rise"] == pytest.approx(record) and record[0] > record[1]

@@ -969,6 +969,76 @@ def test_the_validation_table_is_checked(table, key, words):
     assert err.value.key == key
 
 
+ZHOU_TABLE = {"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
+              "P1": "zhou_1999/wall_pressure_z0.16m.csv"}
+
+
+@pytest.mark.parametrize("clock, stored", [
+    (3.42, 3.42), (0, 0.0), ([3.37, 3.43], (3.37, 3.43)), ([0, 2], (0.0, 2.0)), ([3.4, 3.4], (3.4, 3.4)),
+])
+def test_the_clock_offset_is_one_number_or_a_range(clock, stored):
+    raw = full_raw()
+    raw["validation"] = {**ZHOU_TABLE, "clock_offset_s": clock}
+    s = parse_scene(raw)
+    assert s.validation["clock_offset_s"] == stored
+    assert parse_scene(s.to_dict()) == s
+
+
+@pytest.mark.parametrize("clock, words", [
+    ([3.43, 3.37], r"0 <= a <= b, got \[3.43, 3.37\]"),
+    ([-0.1, 3.0], r"0 <= a <= b, got \[-0.1, 3\]"),
+    ([3.37], "array of length 1"),
+    ([3.37, 3.4, 3.43], "array of length 3"),
+    ([3.37, "3.43"], "expected a number, got string"),
+    ([True, 3.43], "expected a number, got boolean"),
+    ([3.37, float("nan")], "finite"),
+    ("3.42", "one number >= 0 or a range"),
+    (-1.0, ">= 0"),
+    ({"a": 1}, "one number >= 0 or a range"),
+])
+def test_a_bad_clock_offset_names_the_key_and_what_is_allowed(clock, words):
+    raw = full_raw()
+    raw["validation"] = {**ZHOU_TABLE, "clock_offset_s": clock}
+    with pytest.raises(SceneError, match=words) as err:
+        parse_scene(raw)
+    assert err.value.key == "validation.clock_offset_s"
+
+
+@pytest.mark.parametrize("change, key, words", [
+    ({"P": "zhou_1999/wall_pressure_z0.16m.csv"}, "validation.P", "not with validation.P1"),
+    ({"P1": None}, "validation.P1", "one of P1, P"),
+    ({"H2": None}, "validation.H2", "H1, H2, clock_offset_s, P1 or P"),
+])
+def test_the_zhou_table_takes_one_pressure_record_probe(change, key, words):
+    table = {**ZHOU_TABLE, "clock_offset_s": [3.37, 3.43], **change}
+    raw = full_raw()
+    raw["validation"] = {k: v for k, v in table.items() if v is not None}
+    with pytest.raises(SceneError, match=words) as err:
+        parse_scene(raw)
+    assert err.value.key == key
+
+
+def test_the_zhou_table_takes_p_in_place_of_p1():
+    raw = full_raw()
+    raw["validation"] = {"H1": ZHOU_TABLE["H1"], "H2": ZHOU_TABLE["H2"], "P": ZHOU_TABLE["P1"], "clock_offset_s": 3.42}
+    assert parse_scene(raw).validation == raw["validation"]
+
+
+def test_the_zhou_case_reads_the_record_at_the_literatures_probe_p1():
+    """cases/zhou_1999.toml: the record compared with the pressure probe P1 at 0.2 H on
+    the far wall, the clock as the range [3.37, 3.43] s, P_point at the sensor's centre
+    and the sensor band P beside it."""
+    from sph.scene import load_scene
+
+    s = load_scene("zhou_1999")
+    probes = {p.name: p for p in s.probes}
+    assert probes["P1"] == Probe("pressure", "P1", x=3.22, y=0.12)
+    assert probes["P1"].x == s.tank.length and probes["P1"].y == pytest.approx(0.2 * s.water_height)
+    assert probes["P_point"] == Probe("pressure", "P_point", x=3.22, y=0.16)
+    assert probes["P"] == Probe("wall_pressure", "P", wall="right", range=(0.115, 0.205))
+    assert s.validation == {**ZHOU_TABLE, "clock_offset_s": (3.37, 3.43)}
+
+
 
 def test_apply_overrides_needs_a_table():
     with pytest.raises(SceneError):

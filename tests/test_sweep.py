@@ -82,6 +82,16 @@ def test_pareto_front_of_a_hand_made_set():
     assert S.pareto_front([], []) == []
 
 
+def test_the_plotted_error_is_one_over_the_whole_clock_range():
+    """A Zhou sweep's first columns are a measure at the ends of the clock range and its
+    best over it: the plot takes the one without "@"; without it, the first finite one."""
+    rows = [{"run": "a", "exp_H1_rms@3.37": 0.1, "exp_H1_rms": 0.05, "fem_velocity_l2": 0.2},
+            {"run": "b", "exp_H1_rms@3.37": 0.2, "exp_H1_rms": 0.07}]
+    assert S.error_column(rows) == "exp_H1_rms"
+    assert S.error_column([{"run": "a", "exp_x@1": math.nan, "exp_y@2": 0.3}]) == "exp_y@2"
+    assert S.error_column([{"run": "a", "status": "failed"}]) is None
+
+
 def test_a_failing_run_is_a_row_not_an_exception(tmp_path):
     scene = load_scene(SCENE, overrides=["numerics.dx=0.0114"])
     (tmp_path / "file").write_text("not a folder")

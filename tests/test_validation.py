@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sph import validation as V
-from sph.scene import load_scene
+from sph.scene import load_scene, parse_scene
 from sph.simulation import run
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
@@ -16,16 +16,120 @@ def test_data_files_and_scalings():
     mm = V.martin_moyce("square")
     T, Z = mm["front"]
     assert Z[0] > 1.0 and np.all(np.diff(T) > 0) and np.all(np.diff(Z) > 0)
-    z = V.zhou()
-    # the gate opens at t0 = 3.42 s: the record's events as data/README.md lists them
+    # the record's events on its own clock, in seconds, as data/README.md lists them
+    s = np.sqrt(9.81 / V.ZHOU_H)
+    z = V.zhou(0.0)
     T, p = z["P"]
-    assert V.first_rise(T, p) == pytest.approx(2.56, abs=0.01)
-    assert V.first_peak(T, p) == pytest.approx((2.75, 0.68), abs=0.01)
-    assert V.window_mean(T, p, V.ZHOU_PLATEAU) == pytest.approx(0.54, abs=0.01)
-    assert V.window_peak(T, p, V.ZHOU_SECOND_PEAK) == pytest.approx((5.9, 0.86), abs=0.01)
-    for gauge, wets in (("H1", 1.95), ("H2", 1.29)):
-        T, h = z[gauge]
-        assert T[np.argmax(h > 0.02 / V.ZHOU_H)] == pytest.approx(wets, abs=0.01)
+    assert V.first_rise(T, p) / s == pytest.approx(4.054, abs=1e-3)
+    (t_peak, peak), (t_second, second) = V.first_peak(T, p), V.window_peak(T, p, (4.5 * s, 5.5 * s))
+    assert (t_peak / s, peak) == pytest.approx((4.101, 0.68), abs=1e-2)
+    assert (t_second / s, second) == pytest.approx((4.880, 0.86), abs=1e-2)
+    for gauge, wets in (("H1", 3.877), ("H2", 3.747)):
+        assert V.first_arrival(*z[gauge]) / s == pytest.approx(wets, abs=1e-3)
+    # and in t sqrt(g/H) from either end of the clock: times shift, values do not
+    for t0 in V.ZHOU_T0_RANGE:
+        T, p = V.zhou(t0)["P"]
+        assert V.first_rise(T, p) == pytest.approx((4.054 - t0) * s, abs=0.01)
+        assert V.window_mean(T, p, V.ZHOU_PLATEAU) == pytest.approx(0.54, abs=0.01)
+    assert V.ZHOU_T0_RANGE == (3.37, 3.43)
+
+
+def test_the_gauges_bound_the_clock_as_data_readme_gives_it():
+    """data/README.md: a real surge reaches a gauge no earlier than a frictionless one,
+    whose tips pass H2 at T = 1.48 and H1 at 1.94; so t0 <= 3.37-3.39 s from H2 (the
+    record's spike at 3.739 s, its 0.02 H held from 3.747 s, its first sample above
+    0.02 m at 3.757 s) and <= 3.40 s from H1. The record takes 0.130 s from H2 to H1,
+    the frictionless tips 0.114 s."""
+    s = np.sqrt(9.81 / V.ZHOU_H)
+    refs = [ref for ref in V.zhou_references().values() if "front" in ref]
+    tips = [V.front_arrivals(*ref["front"], ref["tank"], ref["dx"])[0] for ref in refs]
+    at_h1 = [V.first_rise(*ref["front"], threshold=2.725) for ref in refs]
+    assert tips == pytest.approx([1.48, 1.48], abs=5e-3) and at_h1 == pytest.approx([1.94, 1.94], abs=5e-3)
+    z = V.zhou(0.0)
+    t2, h2 = z["H2"][0] / s, z["H2"][1]
+    spike = t2[np.argmax(h2 > V.ZHOU_WET)]
+    held = V.first_arrival(*z["H2"]) / s
+    sample = t2[np.argmax((h2 * V.ZHOU_H > 0.02) & (t2 > 3.75))]
+    bounds = [t - min(tips) / s for t in (spike, held, sample)]
+    assert 3.365 < bounds[0] < bounds[1] < bounds[2] < 3.395
+    assert V.first_arrival(*z["H1"]) / s - min(at_h1) / s == pytest.approx(3.40, abs=5e-3)
+    assert (V.first_arrival(*z["H1"]) - V.first_arrival(*z["H2"])) / s == pytest.approx(0.130, abs=1e-3)
+    assert (min(at_h1) - min(tips)) / s == pytest.approx(0.114, abs=2e-3)
+
+
+def test_held_crossing_and_first_arrival_on_known_series():
+    """A crossing is interpolated between the samples around it; a spike shorter than
+    the hold is not an arrival; a run to the series' end counts however short."""
+    T = np.linspace(0.0, 3.0, 3001)
+    h = np.where(T < 1.5, 0.0, 0.1 * (T - 1.5))  # crosses 0.02 at T = 1.7
+    h[(T >= 1.0) & (T < 1.02)] = 0.05  # a drop passes the gauge
+    assert V.first_arrival(T, h) == pytest.approx(1.7, abs=1e-6)
+    assert V.held_crossing(T, h, V.ZHOU_WET, hold=0.0) == pytest.approx(0.9994, abs=1e-6)  # the drop
+    assert np.isnan(V.held_crossing([0.0, 1.0, 2.0], [0.0, 0.04, 0.0], 0.02, hold=0.5))
+    assert V.held_crossing([0.0, 1.0, 2.0], [0.0, 0.04, 0.04], 0.02, hold=0.5) == pytest.approx(0.5)
+    assert V.held_crossing([0.0, 1.0], [0.0, 0.04], 0.02, hold=5.0) == pytest.approx(0.5)  # to the end
+    assert np.isnan(V.first_arrival(T, np.zeros_like(T)))
+    assert V.held_crossing(T, np.ones_like(T), 0.5, after=2.0) == pytest.approx(2.0)
+    assert V.held_crossing([0.0, 1.0, np.nan, 2.0], [0.0, 0.0, 9.0, 1.0], 0.5) == pytest.approx(1.5)
+
+
+def test_bore_arrival_on_known_series():
+    """A gauge at 0.2 H between the surge and the bore, which lifts it linearly from 0.2
+    to 0.5 over T = 5.5-5.7: the bore arrives where h passes its mean over [3, 5] + 0.1.
+    A spike of 0.4 over 0.019 (plus its ramps of 0.001) at T = 4.5 is not the bore: it
+    adds 0.4 x 0.019 / 2 to the mean and 0.0038 / 1.5 to the arrival. A gauge 0.1
+    deeper throughout is timed by the same jump; a series that ends before T = 5 has no
+    bore."""
+    T = np.linspace(0.0, 8.0, 8001)
+    h = np.clip(0.2 + 1.5 * (T - 5.5), 0.2, 0.5)
+    assert V.bore_arrival(T, h) == pytest.approx(5.5 + 0.1 / 1.5, abs=1e-6)
+    h[(T > 4.5) & (T < 4.52)] = 0.6
+    level = 0.2 + 0.4 * 0.019 / 2
+    assert V.covered_mean(T, h, V.ZHOU_BETWEEN) == pytest.approx(level, abs=1e-9)
+    assert V.bore_arrival(T, h) == pytest.approx(5.5 + (level + 0.1 - 0.2) / 1.5, abs=1e-6)
+    assert V.bore_arrival(T, h + 0.1) == pytest.approx(V.bore_arrival(T, h), abs=1e-6)
+    short = T < 4.9
+    assert np.isnan(V.bore_arrival(T[short], h[short])) and np.isnan(V.covered_mean(T[short], h[short], (3, 5)))
+
+
+def test_the_records_bore_is_its_steepest_rise_at_either_end_of_the_clock():
+    """On the record, the bore's arrival at H1 falls in the jump from 0.161 m at 4.749 s
+    to 0.265 m at 4.795 s whatever the clock; in t sqrt(g/H) it moves with t0."""
+    s = np.sqrt(9.81 / V.ZHOU_H)
+    at = {t0: V.bore_arrival(*V.zhou(t0)["H1"]) for t0 in V.ZHOU_T0_RANGE}
+    for t0, T in at.items():
+        assert 4.749 < t0 + T / s < 4.795
+    a, b = V.ZHOU_T0_RANGE
+    assert at[a] - at[b] == pytest.approx((b - a) * s, abs=0.02)
+
+
+def test_window_rms_range_distance_and_clock_offsets_on_known_values():
+    T = np.linspace(0.0, 8.0, 801)
+    record = (T[::7], np.sin(T[::7]))  # sparse: linear between its samples
+    model = (T, np.interp(T, *record) + 0.03)
+    assert V.window_rms(model, record) == pytest.approx(0.03, abs=1e-12)
+    wave = (T, np.interp(T, *record) + 0.05 * np.sin(2 * np.pi * T))  # two whole periods over [3, 5]
+    assert V.window_rms(wave, record) == pytest.approx(0.05 / np.sqrt(2), rel=1e-2)
+    assert np.isnan(V.window_rms((T[T < 4.0], T[T < 4.0]), record))
+    assert V.range_distance(2.9, (2.82, 2.85)) == pytest.approx(0.05)
+    assert V.range_distance(2.8, (2.85, 2.82)) == pytest.approx(0.02)
+    assert V.range_distance(2.83, (2.82, 2.85)) == 0.0 and np.isnan(V.range_distance(np.nan, (0, 1)))
+    ends, grid = V.clock_offsets([3.37, 3.43])
+    assert ends == (3.37, 3.43) and len(grid) == 13 and grid[0] == 3.37 and grid[-1] == 3.43
+    assert np.allclose(np.diff(grid), 0.005)
+    assert V.clock_offsets(3.42) == ((3.42,), (3.42,)) and V.clock_offsets((2.0, 2.0)) == ((2.0,), (2.0,))
+    assert V.clock_offsets([1.0, 1.012])[1] == (1.0, 1.005, 1.01, 1.012)
+    assert V.clock_key("P1_rise_error", 3.37) == "P1_rise_error@3.37" and V.clock_key("x", 3.4) == "x@3.4"
+
+
+def test_over_the_clock_reports_the_ends_and_the_best():
+    grid = (1.0, 1.5, 2.0)
+    measures = {t0: {"e": (t0 - 1.4) ** 2, "r": 10 * t0, "m": 7.0} for t0 in grid}
+    kinds = {"e": "error", "r": "clock", "m": "once"}
+    out = V.over_the_clock(measures, kinds, (1.0, 2.0), grid)
+    assert out == {"e": pytest.approx(0.01), "e@1": pytest.approx(0.16), "e@2": pytest.approx(0.36),
+                   "r@1": 10.0, "r@2": 20.0, "m": 7.0}
+    assert V.over_the_clock({1.0: measures[1.0]}, kinds, (1.0,), (1.0,)) == measures[1.0]
 
 
 def test_compare_and_peak_measures_on_known_series():
@@ -46,10 +150,11 @@ def test_impact_measures_on_the_record_and_a_known_series():
     2.935, the raw series at 2.92), and the readings over 2.9-3.4 are those of a ramp
     from 0 at 2.87 to 0.4 at 2.97: their mean is below the raw series' 0.384 by what the
     sensor smears out of the window's start."""
-    z = V.zhou()
+    t0 = V.ZHOU_T0_RANGE[1]
+    z = V.zhou(t0)
     e = V.zhou_impact(z, z)
-    assert e["rise"][1] == pytest.approx(2.56, abs=0.01)
-    assert 0.1 < e["tip_depth"][1] < 0.25 and 0.4 < e["impact"][1] < 0.8
+    assert e["rise"][1] == pytest.approx((4.054 - t0) * np.sqrt(9.81 / V.ZHOU_H), abs=0.01)
+    assert 0.1 < e["tip_depth"][1] < 0.25 and 0.4 < e["impact"][1] < 0.8 and 0.4 < e["plateau"][1] < 0.8
     assert e["tip_depth"][1] == pytest.approx(V.tip_depth(*z["H1"]))
     T = np.linspace(0.0, 4.0, 4001)
     model = {"H1": (T, np.where(T < 2.45, 0.1, 0.3)), "P": (T, np.where(T > 2.92, 0.4, 0.0))}
@@ -65,34 +170,53 @@ def test_impact_measures_on_the_record_and_a_known_series():
 def test_the_frictionless_references_agree_with_each_other_and_not_with_the_record():
     """The three frictionless SPH solutions at H/dx = 400 (data/README.md), read through
     the model's sensor at z = 0.16 m, agree with each other to 0.1 in their rise and
-    0.02 rho g H in their impact and plateau means; the record rises more than 0.8
-    earlier and its impact mean is more than twice theirs."""
+    0.02 rho g H in their impact and plateau means, and to 0.03 in their onset
+    (reference_measures gives the range of each); at either end of the record's clock
+    the record rises more than 0.7 earlier and its impact mean is more than twice theirs."""
     refs = V.zhou_references()
     assert len(refs) == 3
     for ref in refs.values():
         T, p = ref["P"]
         assert np.all(np.diff(T) >= 0) and T[0] < 2.5 and T[-1] > 6.9 and np.nanmax(p) < 3.0
     m = [V.sensor_measures(*ref["P"]) for ref in refs.values()]
-    for key, spread in (("rise", 0.1), ("impact", 0.02), ("plateau", 0.02)):
+    span = V.reference_measures()
+    for key, spread in (("onset", 0.03), ("rise", 0.1), ("impact", 0.02), ("plateau", 0.02)):
         values = [x[key] for x in m]
         assert np.all(np.isfinite(values)) and max(values) - min(values) < spread, (key, values)
-    record = V.zhou()["P"]
-    assert min(x["rise"] for x in m) > V.first_rise(*record) + 0.8
-    assert max(x["impact"] for x in m) < 0.5 * V.window_mean(*record, V.ZHOU_IMPACT)
-    # the references' surge tips pass H2 within 0.02 of each other, after the record's H2 wets
-    h2 = [V.front_arrivals(*ref["front"], ref["tank"], ref["dx"])[0] for ref in refs.values() if "front" in ref]
-    T, h = V.zhou()["H2"]
-    assert len(h2) == 2 and max(h2) - min(h2) < 0.02 and min(h2) > T[np.argmax(h > 0.02 / V.ZHOU_H)] + 0.1
+        assert span[key] == (min(values), max(values))
+    assert max(x["onset"] for x in m) < min(x["rise"] for x in m)
+    for t0 in V.ZHOU_T0_RANGE:
+        record = V.zhou(t0)["P"]
+        assert min(x["rise"] for x in m) > V.first_rise(*record) + 0.7
+        assert max(x["impact"] for x in m) < 0.5 * V.window_mean(*record, V.ZHOU_IMPACT)
 
 
 def test_marrone_2011_reads_as_the_record_does():
-    """data/README.md: Marrone et al. (2011)'s delta-SPH at its probe P1 rises within 0.1
-    of the record and averages within 0.1 rho g H of it over the impact and the plateau."""
+    """data/README.md: Marrone et al. (2011)'s delta-SPH at its probe P1 (0.2 H) rises
+    within the record's rise over its clock range and averages within 0.1 rho g H of it
+    over the impact and the plateau at either end."""
     m = V.sensor_measures(*V.zhou_marrone_2011())
-    record = V.zhou()["P"]
-    assert abs(m["rise"] - V.first_rise(*record)) < 0.1
-    for key, window in (("impact", V.ZHOU_IMPACT), ("plateau", V.ZHOU_PLATEAU)):
-        assert abs(m[key] - V.window_mean(*record, window)) < 0.1
+    rises = [V.first_rise(*V.zhou(t0)["P"]) for t0 in V.ZHOU_T0_RANGE]
+    assert min(rises) < m["rise"] < max(rises)
+    for t0 in V.ZHOU_T0_RANGE:
+        record = V.zhou(t0)["P"]
+        for key, window in (("impact", V.ZHOU_IMPACT), ("plateau", V.ZHOU_PLATEAU)):
+            assert abs(m[key] - V.window_mean(*record, window)) < 0.1
+
+
+def test_sensor_onset_and_point_measures_on_a_known_step():
+    """A pressure stepping from 0 to 0.4 at T = 3: through the 0.1 sensor it passes 0.1
+    once a quarter of the window lies past the step (T = 2.975) and 0.25 at 5/8 (3.0125);
+    point_measures gives each measure's distance to a references' range."""
+    T = np.linspace(0.0, 6.0, 6001)
+    p = np.where(T > 3.0, 0.4, 0.0)
+    m = V.sensor_measures(T, p)
+    assert m["onset"] == pytest.approx(2.975, abs=0.006) and m["rise"] == pytest.approx(3.0125, abs=0.006)
+    assert m["plateau"] == pytest.approx(0.4, abs=1e-9)
+    refs = {"onset": (2.8, 2.9), "impact": (0.0, 1.0), "plateau": (0.37, 0.38)}
+    e = V.point_measures(T, p, refs)
+    assert e["P_point_onset"] == m["onset"] and e["P_point_onset_error"] == pytest.approx(m["onset"] - 2.9)
+    assert e["P_point_impact_error"] == 0.0 and e["P_point_plateau_error"] == pytest.approx(0.02, abs=1e-9)
 
 
 def test_front_arrivals_on_a_known_tip():
@@ -109,13 +233,117 @@ def test_a_missing_data_file_or_probe_is_reported_or_skipped(tmp_path):
     raw = load_scene(CASES / "zhou_1999.toml").to_dict()
     raw["validation"]["H1"] = "zhou_1999/missing.csv"
     scene = parse_scene(raw)
-    names = ["time", "front", "H1", "H2", "P", "divergence"]
+    names = ["time", "front", "H1", "H2", "P", "P1", "P_point", "divergence"]
     probes = np.zeros(3, dtype=[(n, float) for n in names])
     probes["time"] = [0.0, 0.1, 0.2]
     with pytest.raises(FileNotFoundError):
         V.scene_errors(scene, probes)
-    without = np.zeros(3, dtype=[(n, float) for n in names if n != "H2"])
-    assert V.scene_errors(scene, without) == {}
+    for gone in ("H2", "P1"):
+        without = np.zeros(3, dtype=[(n, float) for n in names if n != gone])
+        assert V.scene_errors(scene, without) == {} and V.scene_comparison(scene, without) is None
+
+
+def record_probes(t0, names=("H1", "H2", "P1", "P_point")):
+    """Probes whose depths and pressures are the record's own, read with the gate
+    opening at ``t0``: a model that is the record at that clock."""
+    T = np.linspace(0.0, 8.0, 1601)
+    z = V.zhou(t0)
+    probes = np.zeros(T.size, dtype=[(n, float) for n in ("time", "front", *names, "divergence")])
+    probes["time"] = T / np.sqrt(9.81 / V.ZHOU_H)
+    for name in names:
+        record = z[name] if name in V.ZHOU_GAUGES else z["P"]
+        probes[name] = np.interp(T, *record) * (V.ZHOU_H if name in V.ZHOU_GAUGES else 1000.0 * 9.81 * V.ZHOU_H)
+    return probes
+
+
+def test_scene_errors_over_a_clock_range_give_both_ends_and_the_best():
+    """The case file's clock range [3.37, 3.43] on a model that is the record read at
+    t0 = 3.40: every measure that depends on the clock at both ends (key@3.37,
+    key@3.43), each error's best over the range no larger than either end, and near
+    zero (3.40 is one of the offsets sampled); the model's own measures once. One
+    clock value gives the same measures under their own keys, no "@"."""
+    scene = load_scene(CASES / "zhou_1999.toml")
+    assert scene.validation["clock_offset_s"] == (3.37, 3.43)
+    probes = record_probes(3.40)
+    e = V.scene_errors(scene, probes)
+    kinds = {key.format(p="P1"): kind for key, kind in V.ZHOU_MEASURES}
+    for key, kind in kinds.items():
+        ends = [V.clock_key(key, t0) for t0 in (3.37, 3.43)]
+        if kind == "once":
+            assert key in e and not any(k in e for k in ends), key
+        else:
+            assert all(k in e for k in ends), key
+        if kind == "error":
+            assert key in e and e[key] <= min(e[k] for k in ends), key
+        if kind == "clock":
+            assert key not in e
+    for key in ("H1_between_rms", "H2_between_rms", "H1_bore_error", "P1_impact_error", "P1_plateau_error"):
+        assert e[key] < 0.01, key
+    for key in ("P1_rise_error", "H1_bore_error", "P1_second_peak_time_error"):  # 0.03 s = 0.12 in T off
+        assert e[key] < 0.01 and min(e[V.clock_key(key, 3.37)], e[V.clock_key(key, 3.43)]) > 0.1, key
+    assert e["P1_rise_record@3.37"] > e["P1_rise_record@3.43"]  # a later opening: an earlier rise
+    assert e["H1_arrival_lead@3.37"] > 0 > e["H1_arrival_lead@3.43"]  # the model's clock lies between
+    assert {"P_point_onset", "P_point_impact_error"} <= set(e)
+    raw = scene.to_dict()
+    raw["validation"]["clock_offset_s"] = 3.40
+    single = V.scene_errors(parse_scene(raw), probes)
+    assert not any("@" in key for key in single)
+    assert set(single) == {key.split("@")[0] for key in e}
+    assert single["H1_between_rms"] < 1e-9 and single["P1_rise_error"] < 0.01
+    assert single["P1_rise_record"] == pytest.approx(e["P1_rise"], abs=0.01)
+    assert list(e)[0] == "H1_rms" and list(single)[0] == "H1_rms"  # the sweep's plotted measure
+
+
+def test_a_scene_whose_record_probe_is_p_keeps_its_keys():
+    """A user scene that compares the record with a probe named P: the measures keyed P_,
+    the keys of one clock value without "@"; no P_point, no references."""
+    raw = load_scene(CASES / "zhou_1999.toml").to_dict()
+    v = raw["validation"]
+    v["P"] = v.pop("P1")
+    v["clock_offset_s"] = 3.42
+    scene = parse_scene(raw)
+    e = V.scene_errors(scene, record_probes(3.42, names=("H1", "H2", "P")))
+    assert {"H1_rms", "H2_rms", "P_rise_error", "P_peak_time_error", "P_peak_error", "P_plateau_error",
+            "P_second_peak_time_error", "P_noise"} <= set(e)
+    assert not any("@" in key or key.startswith(("P1", "P_point")) for key in e)
+    assert e["H1_rms"] < 0.01 and e["P_rise_error"] < 0.01
+
+
+def test_the_comparison_table_has_a_row_per_measure_and_a_column_per_end():
+    scene = load_scene(CASES / "zhou_1999.toml")
+    c = V.scene_comparison(scene, record_probes(3.40))
+    assert c["clock_offset_s"] == [3.37, 3.43] and c["errors"] == V.scene_errors(scene, record_probes(3.40))
+    assert len(c["rows"]) == len(V.ZHOU_ROWS) + len(V.ZHOU_POINT_ROWS)
+    rise = next(r for r in c["rows"] if r["measure"].startswith("P1 rise"))
+    assert rise["record"] == [c["errors"]["P1_rise_record@3.37"], c["errors"]["P1_rise_record@3.43"]]
+    assert rise["best"] == c["errors"]["P1_rise_error"] and rise["model"] == c["errors"]["P1_rise"]
+    lines = V.format_comparison(c)
+    assert "record@3.37" in lines[1] and "error@3.43" in lines[1] and "best" in lines[1]
+    assert len(lines) == 2 + len(c["rows"]) + 1
+    onset = next(line for line in lines if line.startswith("P_point onset"))
+    lo, hi = V.reference_measures()["onset"]
+    assert f"{lo:.2f}-{hi:.2f}" in onset
+
+
+def test_sph_run_prints_the_comparison_and_keeps_it_in_the_summary(tmp_path, capsys, monkeypatch):
+    """A few steps of the Zhou case: the table on stdout, the same in summary.json; with
+    the data missing, one warning line and a completed run; --quiet prints nothing."""
+    import json
+
+    scene = load_scene(CASES / "zhou_1999.toml", overrides=["numerics.dx=0.1", "numerics.end_time=0.02"])
+    assert run(scene, tmp_path / "a")["status"] == "completed"
+    out = capsys.readouterr().out
+    assert "record@3.37" in out and "P1 rise" in out and "P_point onset" in out
+    summary = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert summary["validation"]["clock_offset_s"] == [3.37, 3.43]
+    assert "P1_rise_error@3.43" in summary["validation"]["errors"]
+    assert len(summary["validation"]["rows"]) == len(V.ZHOU_ROWS) + len(V.ZHOU_POINT_ROWS)
+    monkeypatch.setenv("SPH_DATA", str(tmp_path / "nothing"))
+    assert run(scene, tmp_path / "b", quiet=True)["status"] == "completed"
+    captured = capsys.readouterr()
+    assert captured.out == "" and len(captured.err.strip().splitlines()) == 1 and "warning" in captured.err
+    summary = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert "FileNotFoundError" in summary["validation"]["error"]
 
 
 def test_a_sensor_reading_does_not_depend_on_how_long_the_series_runs_on():
@@ -175,27 +403,30 @@ def test_square_dam_break_front_leads_martin_and_moyce(tmp_path):
     assert e["front_lead"] > 0.0
     assert 0.0 <= e["front_delay"] <= 0.35 and e["front_delayed_max_relative"] < 0.07
     assert e["height_max_relative"] < 0.1
+    lines = V.format_comparison(V.scene_comparison(scene, V.read_probes(tmp_path / "probes.csv")))
+    assert lines[1].split() == ["measure", "error"] and len(lines) == 2 + len(V.MARTIN_MOYCE_ROWS) + 1
 
 
 def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
     """At the case file's 30 particles across, to t sqrt(g/H) = 3.2: the surge tip
-    reaches the wall between T = 2.3 and the record's pressure rise (2.56); the
-    sensor's pressure rises (p > 0.25 rho g H) within 0.4 of 2.56 (the thin run-up
-    jet carries no pressure: docs/validation.md) and gauge H2 wets within 0.35 of
-    1.29. Coarser lattices leave the run-up jet one particle thick, and the sensor's
-    reading is then a matter of chance."""
+    reaches the wall after T = 2.3 and before the record's pressure rises, the pressure
+    at P1 (0.2 H) rises (p > 0.25 rho g H through the 0.1 sensor) within 0.4 of the
+    record's, and gauge H2 wets within 0.35 of the record's, each at one end of the
+    record's clock at least. Coarser lattices leave the run-up jet
+    one particle thick, and the wall's reading is then a matter of chance."""
     scene = load_scene(CASES / "zhou_1999.toml", overrides=["numerics.end_time=0.8", "output.interval=0.1"])
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed"
     p = V.read_probes(tmp_path / "probes.csv")
-    model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"])
+    model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P1"])
+    records = [V.zhou(t0) for t0 in V.ZHOU_T0_RANGE]
     T = p["time"] * np.sqrt(scene.gravity_magnitude / V.ZHOU_H)
     tip = T[np.argmax(p["front"] >= scene.tank.length - scene.numerics.dx)]
-    assert 2.3 < tip < 2.56
-    e = V.zhou_errors(model, V.zhou(), upto=3.2)
-    assert abs(e["rise"][0] - 2.56) < 0.4
-    T, h2 = model["H2"]
-    assert abs(T[np.argmax(h2 > 0.02 / V.ZHOU_H)] - 1.29) < 0.35
+    assert 2.3 < tip < max(V.first_rise(*r["P"]) for r in records)
+    rise = V.sensor_measures(*model["P"])["rise"]
+    assert min(abs(rise - V.first_rise(*r["P"])) for r in records) < 0.4
+    wets = V.first_arrival(*model["H2"])
+    assert min(abs(wets - V.first_arrival(*r["H2"])) for r in records) < 0.35
 
 
 def test_koshizuka_oka_column_front_leads_after_the_collapse(tmp_path):

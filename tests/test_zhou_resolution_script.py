@@ -2,6 +2,7 @@
 import sys
 
 from benchmark_modules import load as load_script
+from sph import validation as V
 
 
 def test_a_coarse_lattice_runs_and_gives_its_row(tmp_path, monkeypatch, capsys):
@@ -17,7 +18,7 @@ def test_a_coarse_lattice_runs_and_gives_its_row(tmp_path, monkeypatch, capsys):
     point_rise, point_mean = row[10].strip(), float(row[11])
     assert point_rise.startswith("> ") or 2.0 < float(point_rise) < 3.3  # (the run ends at T = 3.23)
     assert 0.0 <= point_mean < 1.5
-    assert any(line.startswith("| record (t0 = 3.42 s) |") for line in lines)
+    assert all(any(line.startswith(f"| record (t0 = {t0} s) |") for line in lines) for t0 in V.ZHOU_T0_RANGE)
     marrone = next(line for line in lines if "Marrone" in line).split("|")
     assert 2.0 < float(marrone[10]) < 3.0  # it rises with the record, not with the three
     references = [line.split("|") for line in lines if "H/dx = 400" in line]

@@ -176,7 +176,7 @@ def resolution_table(rows):
 
 def zhou_table(rows):
     out = [("| dx [m] | scheme | status | reached t [s] | wall-clock [s] | iterations/step | H1 RMS | H2 RMS | "
-           "rise error | peak error |"), "|---|---|---|---|---|---|---|---|---|---|"]
+           "P1 rise error | P1 peak error |"), "|---|---|---|---|---|---|---|---|---|---|"]
     for key, rs in groups(rows, ["numerics.dx", "numerics.scheme"]).items():
         r = rs[0]
 
@@ -185,7 +185,7 @@ def zhou_table(rows):
             return fmt.format(v) if np.isfinite(v) else "-"
         out.append(f"| {key[0]} | {key[1]} | {r['status']} | {number(r['final_time']):.2f} | "
                    f"{number(r['wall_clock_s']):.0f} | {number(r['iterations_per_step']):.1f} | {f('exp_H1_rms')} | "
-                   f"{f('exp_H2_rms')} | {f('exp_P_rise_error', '{:.2f}')} | {f('exp_P_peak_error', '{:.2f}')} |")
+                   f"{f('exp_H2_rms')} | {f('exp_P1_rise_error', '{:.2f}')} | {f('exp_P1_peak_error', '{:.2f}')} |")
     return "\n".join(out) + "\n"
 
 
@@ -251,7 +251,9 @@ def main():
         page.append(stability_table(tol, ["numerics.tolerance"], "Implicit loop tolerance (a/20)"))
     z = read(base, "zhou")
     if z:
-        page.append("### Zhou et al. (coarse resolutions, to t = 2 s)\n\n" + zhou_table(z))
+        page.append("### Zhou et al. (coarse resolutions, to t = 2 s)\n\nErrors against the record (P1: the wall "
+                    "pressure at 0.2 H), each the best over the record's clock range (cases/zhou_1999.toml).\n\n"
+                    + zhou_table(z))
     page.append("### The cheapest setting for a front error (square dam break, from the runs above)\n\n"
                 + recommendations(pts))
     (ROOT / "docs" / "stability.md").write_text("\n".join(page))

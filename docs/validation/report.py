@@ -70,11 +70,15 @@ MM_COLUMNS = (  # front lead, start delay, error after it, front and height erro
     (lambda e: e["lead"], min, 2, True), (lambda e: e["delay"][0], max, 2, False),
     (lambda e: e["delay"][1], max, 2, True), (lambda e: e["front"]["max_relative"], max, 2, True),
     (lambda e: e["height"]["max_relative"], max, 2, True))
-ZHOU_COLUMNS = (  # rise, first peak, plateau, second-peak time, H1, H2, noise
-    (lambda e: e["rise"][0], max, 2, False), (lambda e: e["peak"][0][1], max, 2, False),
-    (lambda e: e["plateau"][0], min, 2, False), (lambda e: e["second_peak"][0][0], max, 2, False),
+ZHOU_COLUMNS = (  # at P1: rise, mean over the impact, first peak, plateau, second-peak time, noise
+    (lambda e: e["rise"][0], max, 2, False), (lambda e: e["impact"][0], min, 2, False),
+    (lambda e: e["peak"][0][1], max, 2, False), (lambda e: e["plateau"][0], min, 2, False),
+    (lambda e: e["second_peak"][0][0], max, 2, False), (lambda e: e["noise"], max, 3, False))
+GAUGE_COLUMNS = (  # at each end of the clock: the RMS up to T = 6 and over ZHOU_BETWEEN
     (lambda e: e["H1"]["rms"], max, 3, False), (lambda e: e["H2"]["rms"], max, 3, False),
-    (lambda e: e["noise"], max, 3, False))
+    (lambda e: e["H1_between"], max, 3, False), (lambda e: e["H2_between"], max, 3, False))
+GAUGE_TIMES = ("H1_arrival", "H2_arrival", "H1_bore")  # the model's, in t sqrt(g/H)
+RECORD_PROBE = "P1"  # the case file's probe at 0.2 H, compared with the pressure record
 
 
 def run_facts(members):
@@ -124,7 +128,7 @@ def martin_moyce_section(base, figdir, case):
     return head + rows, notes
 
 
-POINT_MEASURES = ("rise", "impact", "plateau")  # at the wall point z = 0.16 m
+POINT_MEASURES = ("onset", "rise", "impact", "plateau")  # at the wall point z = 0.16 m
 
 
 def median_range(values):
@@ -141,26 +145,41 @@ def point_series(p):
     return V.zhou_model(p["time"], p["H1"], p["H2"], p["P_point"])["P"]
 
 
+def record_model(p):
+    """A run's H1, H2 and P1 (the wall pressure at 0.2 H) in the record's variables."""
+    return V.zhou_model(p["time"], p["H1"], p["H2"], p[RECORD_PROBE])
+
+
+def record_span(values, digits=2):
+    """ "a-b": the record's value over the ends of the clock (one number where they agree)."""
+    lo, hi = min(values), max(values)
+    return f"{lo:.{digits}f}" if f"{lo:.{digits}f}" == f"{hi:.{digits}f}" else f"{lo:.{digits}f}-{hi:.{digits}f}"
+
+
 def zhou_section(base, figdir):
-    """(the table's lines, notes on the runs that stopped, the table at the wall point
-    z = 0.16 m against the frictionless references); saves the figure zhou_1999.png."""
-    exp = V.zhou()
+    """(the pressure table's lines, the gauges' table, notes on the runs that stopped,
+    the table at the wall point z = 0.16 m against the frictionless references); saves
+    the figure zhou_1999.png. The record at both ends of its clock (ZHOU_T0_RANGE)."""
+    ends = V.ZHOU_T0_RANGE
+    exps = {t0: V.zhou(t0) for t0 in ends}
     refs = V.zhou_references()
     fig, ax = plt.subplots(4, 1, figsize=(9, 13))
-    for i, name in enumerate(("H1", "H2", "P")):
-        ax[i].plot(*exp[name], "k.", ms=4, label=f"Zhou et al. 1999 (t0 = {V.ZHOU_T0} s)")
+    for t0, (marker, color) in zip(ends, ((".", "k"), ("x", "0.5"))):
+        for i, name in enumerate(("H1", "H2", "P")):
+            ax[i].plot(*exps[t0][name], marker, color=color, ms=4, label=f"Zhou et al. 1999 (t0 = {t0} s)")
     for (label, ref), color in zip(refs.items(), ("0.55", "0.35", "0.75")):
         ax[3].plot(*V.moving_average(*ref["P"], V.ZHOU_SENSOR_WINDOW), color=color, lw=2, label=label)
-    ax[3].plot(*V.moving_average(*V.zhou_marrone_2011(), V.ZHOU_SENSOR_WINDOW), color="0.45", ls="--", lw=1.5,
+    ax[2].plot(*V.moving_average(*V.zhou_marrone_2011(), V.ZHOU_SENSOR_WINDOW), color="0.45", ls="--", lw=1.5,
                label="delta-SPH, H/dx = 320 (Marrone et al. 2011), its probe P1")
-    rows, notes, point_rows = [], [], []
+    rows, gauge_rows, notes, point_rows = [], [], [], []
     for (label, scheme), members in ordered(ensembles(base, "zhou_1999")):
-        errors, points = [], []
+        errors, points = {t0: [] for t0 in ends}, []
         for seed, s, p in members:
-            if s["status"] != "completed":
+            if s["status"] != "completed" or RECORD_PROBE not in p.dtype.names:
                 continue
-            model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"])
-            errors.append(V.zhou_errors(model, exp))
+            model = record_model(p)
+            for t0 in ends:
+                errors[t0].append(V.zhou_errors(model, exps[t0]))
             point = point_series(p)
             points.append(None if point is None else V.sensor_measures(*point))
             if seed == 0:
@@ -173,15 +192,19 @@ def zhou_section(base, figdir):
                                lw=1, label=f"{scheme}, dx = {dx} m")
         done, particles, its, clock, failed = run_facts(members)
         dx = members[0][1]["scene"]["numerics"]["dx"]
+        first = errors[ends[0]]
         rows.append(f"| {dx} | {scheme} | {particles} | {done} | {its:.1f} | {clock:.0f} s | "
-                    f"{cells(errors, ZHOU_COLUMNS)} |")
+                    f"{cells(first, ZHOU_COLUMNS)} |")
+        times = " | ".join(median_range([e[k][0] for e in first]) for k in GAUGE_TIMES)
+        gauge_rows.append(f"| {dx} | {scheme} | {times} | "
+                          + " | ".join(cells(errors[t0], GAUGE_COLUMNS) for t0 in ends) + " |")
         notes += [f"- dx = {dx}, {scheme}: {f}" for f in failed]
         points = [m for m in points if m is not None]
         if points:
             point_rows.append(f"| {dx} | {scheme} | {len(points)} | "
                               + " | ".join(median_range([m[k] for m in points]) for k in POINT_MEASURES) + " |")
     for i, (name, yl) in enumerate((("H1", "h/H at x = 2.725 m"), ("H2", "h/H at x = 2.228 m"),
-                                    ("P", "p/(rho g H), right wall 0.115-0.205 m"),
+                                    ("P1", "p/(rho g H), right wall at 0.12 m (P1)"),
                                     ("P_point", "p/(rho g H), right wall at 0.16 m"))):
         ax[i].set(xlabel="t sqrt(g/H)", ylabel=yl, xlim=(0, 8), ylim=(-0.2, 1.5) if name[0] == "P" else (0, 0.8))
         if name == "P_point":  # (before the impact, out of the curves' way)
@@ -192,18 +215,30 @@ def zhou_section(base, figdir):
     fig.tight_layout()
     fig.savefig(figdir / "zhou_1999.png", dpi=90)
     plt.close(fig)
-    record = exp["P"]
+    rec = {t0: V.zhou_errors(exps[t0], exps[t0]) for t0 in ends}  # the record's own measures
+
+    def span(get, digits=2):
+        return record_span([get(rec[t0]) for t0 in ends], digits)
+
     head = [f"| dx | scheme | fluid particles | completed | iterations/step | wall-clock (median) | "
-            f"rise ({V.first_rise(*record):.2f}) | first peak ({V.first_peak(*record)[1]:.2f}) | "
-            f"plateau ({V.window_mean(*record, V.ZHOU_PLATEAU):.2f}) | "
-            f"second-peak time ({V.window_peak(*record, V.ZHOU_SECOND_PEAK)[0]:.2f}) | H1 RMS | H2 RMS | "
-            f"pressure noise |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+            f"rise ({span(lambda e: e['rise'][1])}) | mean over {V.ZHOU_IMPACT[0]}-{V.ZHOU_IMPACT[1]} "
+            f"({span(lambda e: e['impact'][1])}) | first peak ({span(lambda e: e['peak'][1][1])}) | "
+            f"plateau ({span(lambda e: e['plateau'][1])}) | "
+            f"second-peak time ({span(lambda e: e['second_peak'][1][0])}) | pressure noise |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    rms = [f"{name} t0 = {t0}" for t0 in ends
+           for name in ("H1 RMS", "H2 RMS", f"H1 RMS {V.ZHOU_BETWEEN[0]:g}-{V.ZHOU_BETWEEN[1]:g},",
+                        f"H2 RMS {V.ZHOU_BETWEEN[0]:g}-{V.ZHOU_BETWEEN[1]:g},")]
+    gauge_head = [f"| dx | scheme | H1 wets ({span(lambda e: e['H1_arrival'][1])}) | "
+                  f"H2 wets ({span(lambda e: e['H2_arrival'][1])}) | "
+                  f"bore at H1 ({span(lambda e: e['H1_bore'][1])}) | " + " | ".join(rms) + " |",
+                  "|" + "---|" * (5 + len(rms))]
     ref = [V.sensor_measures(*r["P"]) for r in refs.values()]
-    span = {key: f"{min(m[key] for m in ref):.2f}-{max(m[key] for m in ref):.2f}" for key in POINT_MEASURES}
-    point_head = [f"| dx | scheme | runs | rise ({span['rise']}) | mean over {V.ZHOU_IMPACT[0]}-{V.ZHOU_IMPACT[1]} "
-                  f"({span['impact']}) | plateau ({span['plateau']}) |", "|---|---|---|---|---|---|"]
-    return head + rows, notes, (point_head + point_rows if point_rows else [])
+    refspan = {key: f"{min(m[key] for m in ref):.2f}-{max(m[key] for m in ref):.2f}" for key in POINT_MEASURES}
+    point_head = [f"| dx | scheme | runs | onset ({refspan['onset']}) | rise ({refspan['rise']}) | mean over "
+                  f"{V.ZHOU_IMPACT[0]}-{V.ZHOU_IMPACT[1]} ({refspan['impact']}) | plateau ({refspan['plateau']}) |",
+                  "|---|---|---|---|---|---|---|"]
+    return (head + rows, gauge_head + gauge_rows, notes, (point_head + point_rows if point_rows else []))
 
 
 def particle_frame(folder, t):
@@ -222,7 +257,7 @@ def zhou_snapshots(base, figdir):
     if not (folder / "summary.json").exists():
         return []
     _, p = load_run(folder)
-    model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"])
+    model = record_model(p)
     rise = V.first_rise(*V.moving_average(*model["P"], V.ZHOU_SENSOR_WINDOW)) / np.sqrt(9.81 / V.ZHOU_H)
     names = []
     for t in ((rise + 0.05, rise + 0.3) if np.isfinite(rise) else (0.7, 1.0)):
@@ -322,36 +357,53 @@ def martin_moyce_residual_lines(base):
 
 def zhou_gauge_timing(base):
     """Medians over the implicit runs at the case resolution of: H1's depth just behind
-    the tip (sph.validation.tip_depth, T in [2.2, 2.7]), the T at which the reflected bore
-    first lifts H1 above 0.35 H after T = 4.5, and H1's largest depth over T in
-    [5.4, 6]; each with the record's value. None without runs."""
-    record = V.zhou()["H1"]
+    the tip (sph.validation.tip_depth, T in [2.2, 2.7]), the reflected bore's arrival at
+    H1 (sph.validation.bore_arrival) and H1's largest depth over T in [5.4, 6]; and the
+    record's, at each end of its clock. None without runs."""
 
     def measures(T, h):
-        early = V.tip_depth(T, h)
-        bore = float(T[np.argmax((T > 4.5) & (h > 0.35))]) if np.any((T > 4.5) & (h > 0.35)) else float("nan")
         late = (T > 5.4) & (T < 6.0)
-        return early, bore, float(h[late].max()) if late.any() else float("nan")
+        return V.tip_depth(T, h), V.bore_arrival(T, h), float(h[late].max()) if late.any() else float("nan")
 
     model = []
     for seed, summary, probes in ensembles(base, "zhou_1999").get(("case", "implicit"), []):
         if summary["status"] == "completed":
-            m = V.zhou_model(probes["time"], probes["H1"], probes["H2"], probes["P"])
-            model.append(measures(*m["H1"]))
+            model.append(measures(*V.zhou_model(probes["time"], probes["H1"], probes["H2"], probes["P"])["H1"]))
     if not model:
         return None
-    return tuple(float(np.median(col)) for col in zip(*model)), measures(*record)
+    return (tuple(float(np.median(col)) for col in zip(*model)),
+            [measures(*V.zhou(t0)["H1"]) for t0 in V.ZHOU_T0_RANGE])
+
+
+def zhou_p1_lines(base):
+    """The P1 measures' medians over the implicit runs at the case resolution, against
+    the record's at the ends of its clock; [] without runs."""
+    model = []
+    for seed, summary, probes in ensembles(base, "zhou_1999").get(("case", "implicit"), []):
+        if summary["status"] == "completed" and RECORD_PROBE in probes.dtype.names:
+            model.append(V.sensor_measures(*record_model(probes)["P"]))
+    if not model:
+        return []
+    m = {k: float(np.median([x[k] for x in model])) for k in ("rise", "impact", "plateau")}
+    rec = [V.zhou(t0)["P"] for t0 in V.ZHOU_T0_RANGE]
+    r = {"rise": record_span([V.first_rise(*x) for x in rec]),
+         "impact": record_span([V.window_mean(*x, V.ZHOU_IMPACT) for x in rec]),
+         "plateau": record_span([V.window_mean(*x, V.ZHOU_PLATEAU) for x in rec])}
+    return [f"  At P1 (median of the implicit runs at dx = 0.02 m) the pressure rises at T = {m['rise']:.2f}",
+            f"  against the record's {r['rise']}, averages {m['impact']:.2f} rho g H over 2.9-3.4 against",
+            f"  {r['impact']} and {m['plateau']:.2f} over the plateau against {r['plateau']}."]
 
 
 def zhou_timing_lines(base):
     measured = zhou_gauge_timing(base)
     if measured is None:
         return []
-    (early, bore, late), (early_x, bore_x, late_x) = measured
-    return [f"  That depth is smaller than measured: just behind the tip (T = 2.2-2.7) H1 reads {early:.3f} H",
-            f"  against the record's {early_x:.3f} H (median of the implicit runs at dx = 0.02 m). The gauges'",
-            f"  RMS errors come from the same surge (H2 wets late) and from the reflected bore, which",
-            f"  reaches H1 at T = {bore:.2f} against {bore_x:.2f} and lifts it to {late:.2f} H against {late_x:.2f} H",
+    (early, bore, late), record = measured
+    early_x, bore_x, late_x = (record_span(col, digits) for col, digits in zip(zip(*record), (3, 2, 2)))
+    ends = " and ".join(f"{t0}" for t0 in V.ZHOU_T0_RANGE)
+    return [f"  Just behind the tip (T = 2.2-2.7) H1 reads {early:.3f} H against the record's {early_x} H",
+            f"  (median of the implicit runs at dx = 0.02 m; the record at t0 = {ends} s). The reflected",
+            f"  bore reaches H1 at T = {bore:.2f} against {bore_x} and lifts it to {late:.2f} H against {late_x} H",
             "  (the gauges read the water on the vertical through them, as a wave gauge does: an",
             "  overturning jet adds its own thickness, not the air under it)."]
 
@@ -380,27 +432,27 @@ def write_report(base, docs):
               "  delay of 0.1-0.25 in T removes most of the lead; what remains, 6-8%, does not fall",
               "  with resolution.",
               *martin_moyce_residual_lines(base),
-              "- **Zhou.** The surge tip reaches the wall at T = 2.4-2.5, and the sensor's pressure",
-              "  rises late: the first water at the wall is a thin tongue, and the high pressure of",
-              "  its impact stays at the foot of the wall, below the sensor. Frictionless SPH at",
-              "  H/dx = 400 reads the same (data/README.md; the table at the wall point below): its",
-              "  tip reaches the wall at 2.37, and its pressure at z = 0.16 m rises at 3.50-3.54 and",
-              "  averages 0.19-0.20 rho g H over 2.9-3.4, where the record rises at 2.56 and averages 0.60.",
+              "- **Zhou.** The record's pressure is compared with the literature's probe P1, 0.2 H",
+              "  above the bed at the far wall (the lower edge of Zhou's 90 mm sensor, where",
+              "  Colagrossi & Landrini 2003 and Marrone et al. 2011 read it), and the record's clock",
+              "  at both ends of the range it is known to, t0 = 3.37 and 3.43 s (data/README.md).",
+              *zhou_p1_lines(base),
+              "  At the sensor's centre, z = 0.16 m, three frictionless SPH solutions at H/dx = 400",
+              "  agree with each other (data/README.md; the table at the wall point below): their",
+              "  tips reach the wall at 2.37, and their pressure there rises at 3.50-3.54 and averages",
+              "  0.19-0.20 rho g H over 2.9-3.4. The model's P_point is held to them.",
               *zhou_timing_lines(base),
               "  PySPH's SISPH on the same scene and particles (docs/performance.md, \"Against",
-              "  PySPH\") reads the same: its front reaches the gauges and the wall 0.03-0.12",
-              "  before this solver's, its sensor rises at 2.97-3.12 with a first peak of",
-              "  0.47 rho g H, and its reflected bore reaches H1 later (T = 6.0 at dx = 0.0118 m).",
-              "  Both codes' fronts pass H2 at T = 1.49-1.56, where the record's H2 wets at 1.29.",
-              "  PySPH's weakly compressible EDAC scheme rises at 3.01 too (dx = 0.02 m), and neither",
-              "  code's rise moves towards the record's at dx = 0.01 m (3.23 PySPH, 2.88 here).",
+              "  PySPH\"): its front reaches the gauges and the wall 0.03-0.12 before this solver's,",
+              "  and both codes' fronts pass H2 at T = 1.49-1.56, behind the frictionless references'",
+              "  1.48.",
               "- **Zhou at finer lattices** (`python docs/validation/zhou_resolution.py`: the regular",
               "  lattice to t = 1.0 s, implicit scheme). From dx = 0.02 m to 0.0035 m (1,800 to 58,653",
               "  fluid particles) the tip passes H2 at T = 1.53-1.56 and reaches the wall at 2.41-2.47",
               "  (frictionless SPH at H/dx = 400: 1.48 and 2.37); H1 just behind the tip reads 0.113,",
-              "  0.115, 0.111 and 0.107 H (the record 0.162 H; Ritter's shallow-water solution of a",
+              "  0.115, 0.111 and 0.107 H (the record 0.141-0.164 H; Ritter's shallow-water solution of a",
               "  frictionless dam break 0.103 H). The sensor's mean over T = 2.9-3.4 falls from 0.34",
-              "  to 0.21 rho g H (the record 0.60) as its rise moves from 2.88 to 3.49. At the wall",
+              "  to 0.21 rho g H (the record 0.59-0.61) as its rise moves from 2.88 to 3.49. At the wall",
               "  point z = 0.16 m the rise moves from 2.95 to 3.06, 3.43 and 3.60 and the mean from",
               "  0.33 to 0.27, 0.20 and 0.17: onto the three frictionless solutions at H/dx = 400",
               "  (3.50-3.54 and 0.19-0.20), the finest lattice 0.06 later and 0.02 lower than them. The",
@@ -409,8 +461,7 @@ def write_report(base, docs):
               "  rise from 3.01 to 3.43. The model converges to the frictionless solution, and the",
               "  record's earlier, stronger impact is not one of resolution: no frictionless solver at",
               "  H/dx = 400 has it at z = 0.16 m. Marrone et al. (2011)'s delta-SPH has it (2.58 and",
-              "  0.64) at the probe it calls P1, a probe whose height simulations give differently",
-              "  (data/README.md).",
+              "  0.64) at its probe P1, 0.2 H above the bed, where the record is compared.",
               "- **Completion.** The completed column counts the ensemble members that reached the",
               "  end time; a member that stopped is listed under its table with its cause.", ""]
     lines += ["## Martin & Moyce 1952: collapse of a column on a dry bed", "",
@@ -423,25 +474,35 @@ def write_report(base, docs):
         rows, notes = martin_moyce_section(base, figdir, case)
         lines += [f"### {case}", ""] + rows + [""] + notes + ([""] if notes else [])
         lines += [f"![{case}](validation/figures/{case}.png)", ""]
-    rows, notes, point_table = zhou_section(base, figdir)
+    rows, gauge_table, notes, point_table = zhou_section(base, figdir)
+    ends = " and ".join(f"{t0}" for t0 in V.ZHOU_T0_RANGE)
     lines += ["## Zhou et al. 1999: dam break against a wall", "",
-              f"The gate opens at t0 = {V.ZHOU_T0} s on the record's clock (data/README.md). The model's",
-              "wall pressure (the mean over the sensor's 0.115-0.205 m) is read through a sensor of",
-              f"{V.ZHOU_SENSOR_WINDOW} in t sqrt(g/H) (25 ms), the digitised record's resolution:",
-              "rise (first p > 0.25 rho g H), first peak (largest within 1 after the rise), plateau",
-              f"(mean over t sqrt(g/H) in {list(V.ZHOU_PLATEAU)}) and second-peak time (largest in",
-              f"{list(V.ZHOU_SECOND_PEAK)}), with the record's values in the headings. H1, H2: the",
-              "case file's `depth` gauges (the wetted length of the vertical through the gauge,",
-              "docs/outputs.md), RMS of (h_model - h_exp)/H up to t sqrt(g/H) = 6. Noise: RMS of the raw pressure minus its",
-              "moving average over 0.2. Times in t sqrt(g/H), pressures in rho g H.", ""]
+              f"The gate opens at t0 in [{', '.join(f'{t0}' for t0 in V.ZHOU_T0_RANGE)}] s on the record's clock "
+              "(data/README.md):",
+              f"the record is read at both ends, t0 = {ends} s, and its values in the headings are the",
+              "range over them. The model's wall pressure at the case file's probe P1 (0.2 H, the",
+              f"literature's probe) is read through a sensor of {V.ZHOU_SENSOR_WINDOW} in t sqrt(g/H) (25 ms), the",
+              "digitised record's resolution: rise (first p > 0.25 rho g H), mean over the impact's",
+              f"{list(V.ZHOU_IMPACT)}, first peak (largest within 1 after the rise), plateau (mean over",
+              f"{list(V.ZHOU_PLATEAU)}) and second-peak time (largest in {list(V.ZHOU_SECOND_PEAK)}). Noise: RMS",
+              "of the raw pressure minus its moving average over 0.2. Times in t sqrt(g/H), pressures",
+              "in rho g H.", ""]
     lines += rows + [""] + notes + ([""] if notes else [])
+    lines += ["The gauges H1, H2 (the case file's `depth` probes: the wetted length of the vertical",
+              f"through the gauge, docs/outputs.md): when each first wets (h > {V.ZHOU_WET} H, held for",
+              f"{V.ZHOU_WET_HOLD}; sph.validation.first_arrival), when the reflected bore reaches H1 (h",
+              f"{V.ZHOU_BORE_RISE} H above its mean over {list(V.ZHOU_BETWEEN)}, after T = {V.ZHOU_BORE_AFTER:g};",
+              "sph.validation.bore_arrival), each the median and range of the ensemble; the RMS of",
+              f"(h_model - h_exp)/H up to T = {V.ZHOU_UPTO:g} and over {list(V.ZHOU_BETWEEN)} (between the surge",
+              "and the reflected bore) at each end of the clock, median / worst:", ""]
+    lines += gauge_table + [""]
     if point_table:
         lines += ["At the wall point z = 0.16 m (the case file's `pressure` probe P_point, the",
                   "sensor's centre), the same runs against three frictionless SPH solutions at",
                   "H/dx = 400 (data/README.md: TrixiParticles.jl's WCSPH and EDAC, and De Courcy et",
                   "al. 2024's incompressible delta-SPH; simulations, not measurements), read through",
-                  "the same 0.1 sensor; the references' range in the headings, the median and range of",
-                  "each ensemble in the cells:", ""] + point_table + [""]
+                  f"the same 0.1 sensor (onset: first p > {V.ZHOU_ONSET} rho g H); the references' range in the",
+                  "headings, the median and range of each ensemble in the cells:", ""] + point_table + [""]
     lines += ["![zhou](validation/figures/zhou_1999.png)", ""]
     snaps = zhou_snapshots(base, figdir)
     if snaps:

@@ -9,9 +9,10 @@ folder, to t = 1.0 s (t sqrt(g/H) = 4.04: past the sensor's last window in the i
 first half unit, centred on 3.4, and past the frictionless references' rise at 0.16 m,
 3.50-3.54). A folder whose run completed at or
 after that time is not run again; a shorter or interrupted one resumes. Columns, in
-t sqrt(g/H) and rho g H, the record's values (t0 = 3.42 s) in the last rows: when the
-surge tip (the front probe) passes gauge H2 and comes within dx of the wall, when gauge H2 wets
-(depth > 0.02 m), H1's depth just behind the tip (sph.validation.tip_depth), the wall
+t sqrt(g/H) and rho g H, the record's values at both ends of its clock (t0 = 3.37 and
+3.43 s) in the last rows: when the surge tip (the front probe) passes gauge H2 and comes
+within dx of the wall, when gauge H2 wets (sph.validation.first_arrival: depth > 0.02 H,
+held for 0.1), H1's depth just behind the tip (sph.validation.tip_depth), the wall
 pressure's rise (p > 0.25 through the 0.1 sensor; "> T" where it has not risen by the
 run's end T) and its mean over the impact's first half unit (2.9-3.4), first over the
 record's sensor (the wall's mean over 0.115-0.205 m, probe P), then at the wall point
@@ -60,9 +61,9 @@ def row(out, dx):
     g, H = scene.gravity_magnitude, scene.water_height
     T = p["time"] * np.sqrt(g / H)
     model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"], H=H, rho=scene.fluid.density, g=g)
-    e = V.zhou_impact(model, V.zhou(H=H, rho=scene.fluid.density, g=g))
+    e = V.zhou_impact(model, V.zhou(V.ZHOU_T0_RANGE[0], H=H, rho=scene.fluid.density, g=g))
     passes, tip = V.front_arrivals(T, p["front"], scene.tank.length, dx)
-    wets = V.first_rise(T, p["H2"], threshold=0.02)
+    wets = V.first_arrival(*model["H2"])
     point = None
     if "P_point" in p.dtype.names:
         point = V.sensor_measures(*V.zhou_model(p["time"], p["H1"], p["H2"], p["P_point"], H=H,
@@ -76,6 +77,18 @@ def row(out, dx):
 def _rise(rise, end):
     """A rise time, or "> end" where the sensor has not risen by the run's end."""
     return f"{rise:.2f}" if np.isfinite(rise) else f"> {end:.2f}"
+
+
+def record_rows():
+    """One row per end of the record's clock (sph.validation.ZHOU_T0_RANGE): when H2
+    wets, H1's depth just behind the tip, the pressure's rise and its impact mean."""
+    rows = []
+    for t0 in V.ZHOU_T0_RANGE:
+        z = V.zhou(t0)
+        e = V.zhou_impact(z, z)
+        rows.append(f"| record (t0 = {t0} s) | | | | | {V.first_arrival(*z['H2']):.2f} | {e['tip_depth'][1]:.3f} | "
+                    f"{e['rise'][1]:.2f} | {e['impact'][1]:.2f} | | |")
+    return rows
 
 
 def reference_rows():
@@ -112,13 +125,11 @@ def main():
     print("| dx [m] | fluid particles | status | tip passes H2 | tip at the wall | H2 wets | H1 behind the tip [H] "
           "| rise, 0.115-0.205 m | impact mean, 0.115-0.205 m | rise at 0.16 m | impact mean at 0.16 m |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
-    e = None
     for dx in dxs:
-        line, e = row(outs[dx], dx)
+        line, _ = row(outs[dx], dx)
         print(line, flush=True)
-    if e is not None:
-        print(f"| record (t0 = {V.ZHOU_T0} s) | | | | | 1.29 | {e['tip_depth'][1]:.3f} | {e['rise'][1]:.2f} | "
-              f"{e['impact'][1]:.2f} | | |")
+    for line in record_rows():
+        print(line)
     for line in reference_rows():
         print(line)
 
