@@ -30,12 +30,16 @@ from .surface import kernel_moments, self_weight
 from .vectors import lengths
 
 MAX_SHIFT = 0.2  # |dr_i| at most this fraction of dx
+WALL_OFFSET = 0.5  # a free-slip wall neighbour counts this fraction of dx behind its wall line
 CLOSE_PAIR = 0.5  # neighbours closer than this fraction of dx push apart at the free surface too
 
 
 @njit(cache=True, parallel=True)
-def _shift_directions(offsets, r, e, movable, close):
-    """R_i, and the part of it from the neighbours closer than ``close``."""
+def _shift_directions(offsets, indices, r, e, movable, close, is_wall, normals, offset):
+    """R_i, and the part of it from the neighbours closer than ``close``. A wall
+    neighbour j counts at r_j - offset n_j, where the fluid lattice's next row would
+    be: the wall layer lies dx/2 from the first fluid row, which sits dx from the
+    next, so that a fluid particle on the lattice beside a wall is pushed nowhere."""
     n = offsets.shape[0] - 1
     out = np.zeros((n, 2))
     near = np.zeros((n, 2))
@@ -45,19 +49,20 @@ def _shift_directions(offsets, r, e, movable, close):
             continue
         rbar = 0.0
         for k in range(lo, hi):
-            rbar += r[k]
+            rbar += _pair_distance(k, indices[k], r, e, is_wall, normals, offset)[0]
         rbar /= hi - lo
         sx = sy = 0.0
         cx = cy = 0.0
         for k in range(lo, hi):
-            if r[k] > 0.0:
-                q = rbar / r[k]
+            rk, ex, ey = _pair_distance(k, indices[k], r, e, is_wall, normals, offset)
+            if rk > 0.0:
+                q = rbar / rk
                 w = q * q * q
-                sx += w * e[k, 0]
-                sy += w * e[k, 1]
-                if r[k] < close:
-                    cx += w * e[k, 0]
-                    cy += w * e[k, 1]
+                sx += w * ex
+                sy += w * ey
+                if rk < close:
+                    cx += w * ex
+                    cy += w * ey
         out[i, 0] = sx
         out[i, 1] = sy
         near[i, 0] = cx
@@ -65,12 +70,36 @@ def _shift_directions(offsets, r, e, movable, close):
     return out, near
 
 
-def shift_vectors(geom, velocity, fluid, dt, beta, dx):
+@njit(cache=True, inline="always")
+def _pair_distance(k, j, r, e, is_wall, normals, offset):
+    """(r, e_x, e_y) of pair k, with a wall neighbour j moved to r_j - offset n_j."""
+    if not is_wall[j]:
+        return r[k], e[k, 0], e[k, 1]
+    dx = r[k] * e[k, 0] + offset * normals[j, 0]
+    dy = r[k] * e[k, 1] + offset * normals[j, 1]
+    d = np.sqrt(dx * dx + dy * dy)
+    if d == 0.0:
+        return 0.0, 0.0, 0.0
+    return d, dx / d, dy / d
+
+
+def shift_vectors(geom, velocity, fluid, dt, beta, dx, normals=None):
     """dr_i for every particle: zero for walls; at free-surface particles tangential,
     but for the part from neighbours closer than CLOSE_PAIR dx, which pushes a pair
     apart along any direction (two free surfaces that meet, where p = 0 on both
-    sides and no pressure separates them)."""
-    R, near = _shift_directions(geom.nb.offsets, geom.nb.r, geom.nb.e, fluid, CLOSE_PAIR * dx)
+    sides and no pressure separates them).
+
+    ``normals`` (free-slip walls): the wall particles' normals (every non-fluid
+    particle is a wall). A frictionless wall is a mirror plane of the flow, and its
+    layer stands for the mirror image of the first fluid row, which lies dx behind
+    that row, WALL_OFFSET dx behind the layer: each wall neighbour counts there, so
+    the row is not pushed off the wall. Without them (no-slip walls) a wall neighbour
+    counts where it is."""
+    fluid = np.ascontiguousarray(fluid, dtype=np.bool_)
+    offset = 0.0 if normals is None else WALL_OFFSET * dx
+    normals = np.zeros((fluid.shape[0], 2)) if normals is None else np.ascontiguousarray(normals, dtype=np.float64)
+    R, near = _shift_directions(geom.nb.offsets, geom.nb.indices, geom.nb.r, geom.nb.e, fluid, CLOSE_PAIR * dx,
+                                ~fluid, normals, offset)
     scale = beta * dt * lengths(velocity)[:, None]
     fs = geom.free_surface
     far = R[fs] - near[fs]
@@ -127,6 +156,42 @@ def _taylor_sweep(offsets, indices, g, valid_gradient, f, dr, bounded, out):
                 gy = 0.0
             corrected = fi + (dr[i, 0] * gx + dr[i, 1] * gy)
             out[i, c] = min(max(corrected, lo), hi) if bounded else corrected
+
+
+@njit(cache=True, parallel=True)
+def _free_slip_values(offsets, indices, w, fluid, normals, wall_velocity, velocity, out):
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        if fluid[i]:
+            continue
+        ux = uy = s = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = indices[k]
+            if fluid[j]:
+                ux += w[k] * velocity[j, 0]
+                uy += w[k] * velocity[j, 1]
+                s += w[k]
+        if s > 0.0:
+            nx, ny = normals[i, 0], normals[i, 1]
+            ux, uy = ux / s, uy / s
+            # the fluid's tangential velocity, the wall's own normal velocity
+            un = (wall_velocity[i, 0] - ux) * nx + (wall_velocity[i, 1] - uy) * ny
+            out[i, 0] = ux + un * nx
+            out[i, 1] = uy + un * ny
+
+
+def free_slip_wall_velocity(geom, velocity, fluid, normals, wall_velocity):
+    """The velocity field with every wall particle's value replaced by what a
+    frictionless wall carries: the kernel-weighted mean of its fluid neighbours'
+    velocity with the normal component set to the wall's own (walls without fluid
+    neighbours keep theirs). A gradient of this field sees no shear at a free-slip
+    wall: with the wall's velocity itself, G_i(u) next to a frictionless bed holds a
+    spurious du/dn of order |u| / dx."""
+    out = np.array(velocity, dtype=np.float64)
+    _free_slip_values(geom.nb.offsets, geom.nb.indices, geom.w, np.ascontiguousarray(fluid, dtype=np.bool_),
+                      np.ascontiguousarray(normals, dtype=np.float64),
+                      np.ascontiguousarray(wall_velocity, dtype=np.float64), np.ascontiguousarray(velocity), out)
+    return out
 
 
 def taylor_correct(geom, field, dr, bounded=True):

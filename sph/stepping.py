@@ -36,7 +36,7 @@ from .particles import FLUID, WALL, WALL_IDS
 from .model import Pass, build_model, describe
 from .physics import viscous_acceleration
 from .pressure import new_step, pressure_rhs, restore_reuse, reuse_state, solve_pressure
-from .shifting import limit_to_walls, shift_vectors, taylor_correct
+from .shifting import free_slip_wall_velocity, limit_to_walls, shift_vectors, taylor_correct
 from .surface import submerged_counts
 from .threads import ThreadChoice
 from .vectors import lengths
@@ -151,6 +151,7 @@ class Stepper:
         # particles are shifted after a step (the paper's shifting), with the step's
         # geometry (StepReport.geometry; Stepper.after_step)
         self.shifts = ph.shifting > 0.0
+        self.free_slip = ph.walls == "free-slip"
         # (step, a): the fluid's acceleration over the last accepted step, where the
         # next step's implicit loop starts from (Stepper._predicted_positions)
         self.last_acceleration = None
@@ -446,10 +447,14 @@ class Stepper:
         wall margins, from ``geom``, the step's geometry (at state.positions; for the
         implicit step, converged onto them)."""
         ph = self.scene.physics
-        dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx)
+        dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx,
+                           self.normals if self.free_slip else None)
         r = limit_to_walls(state.positions, state.positions + dr, self.walls, self.margin)
         dr = r - state.positions
-        up = taylor_correct(geom, np.column_stack([state.velocity, state.pressure]), dr)  # one sweep
+        u = state.velocity
+        if self.free_slip:  # the walls' velocity as a frictionless wall carries it: no shear at the wall
+            u = free_slip_wall_velocity(geom, u, self.fluid, self.normals, self.u_wall)
+        up = taylor_correct(geom, np.column_stack([u, state.pressure]), dr)  # one sweep
         u = np.ascontiguousarray(up[:, :2])
         u[self.wall] = self.u_wall[self.wall]
         p = np.ascontiguousarray(up[:, 2])

@@ -113,3 +113,76 @@ def test_the_implicit_step_ends_on_the_geometry_its_loop_converged_on():
         ratio = np.mean(np.abs(rep.divergence[rows])) / np.mean(np.abs(fresh[rows]))
         assert abs(ratio - 1.0) < 0.01, ratio
         s, geom = st.after_step(new, rep, dt)
+
+
+def _lattice_over_a_bed(dx=0.05, columns=30, rows=8):
+    """A fluid lattice with its first row dx/2 over a bed layer at spacing dx (the
+    solver's wall layer), wall normals up; returns positions, fluid mask, normals."""
+    xs = (np.arange(columns) + 0.5) * dx
+    fluid = np.array([(x, (j + 0.5) * dx) for j in range(rows) for x in xs])
+    bed = np.column_stack([np.arange(-3, columns + 3) * dx + 0.5 * dx, np.zeros(columns + 6)])
+    pos = np.vstack([fluid, bed])
+    is_fluid = np.r_[np.ones(len(fluid), bool), np.zeros(len(bed), bool)]
+    normals = np.zeros_like(pos)
+    normals[~is_fluid] = [0.0, 1.0]
+    return pos, is_fluid, normals
+
+
+def test_a_lattice_beside_a_wall_is_not_pushed_off_it():
+    """The shift counts a wall neighbour where the lattice's next row would be
+    (WALL_OFFSET dx behind the wall line): the first fluid row, dx/2 over the wall
+    layer, is pushed no farther off the wall (the one layer leaves the support
+    below it thinner than above, so the push is towards the wall, where the wall
+    margin holds it). Counted at the wall line itself, the layer at dx/2 pushes the
+    row up by more than MAX_SHIFT allows, every step."""
+    from types import SimpleNamespace
+
+    from sph.neighbours import find_neighbours
+    from sph.shifting import MAX_SHIFT, _shift_directions, limit_to_walls, shift_vectors
+
+    dx = 0.05
+    pos, fluid, normals = _lattice_over_a_bed(dx)
+    n = len(pos)
+    nb = find_neighbours(pos, 2.5 * dx)
+    geom = SimpleNamespace(nb=nb, free_surface=np.zeros(n, bool), surface_normal=np.zeros((n, 2)))
+    velocity = np.tile([1.0, 0.0], (n, 1))
+    dt = 0.25 * dx
+    dr = shift_vectors(geom, velocity, fluid, dt=dt, beta=0.08, dx=dx, normals=normals)
+    inner_x = (pos[:, 0] > 3 * dx) & (pos[:, 0] < 27 * dx)  # away from the block's ends
+    first = fluid & inner_x & (np.abs(pos[:, 1] - 0.5 * dx) < 1e-9)
+    assert np.all(dr[first, 1] <= 0.0) and np.max(np.abs(dr[first, 0])) < 1e-9 * dx
+    held = limit_to_walls(pos, pos + dr, (30 * dx, 10 * dx, False), 0.5 * dx)
+    assert np.max(np.abs(held[first] - pos[first])) < 1e-12
+    # the same pairs with the wall neighbours at the wall line
+    R, _ = _shift_directions(nb.offsets, nb.indices, nb.r, nb.e, fluid, 0.5 * dx, ~fluid, normals, 0.0)
+    assert np.all(0.08 * dt * R[first, 1] > MAX_SHIFT * dx)
+
+
+def test_the_velocity_correction_sees_no_shear_at_a_free_slip_wall():
+    """A uniform flow along a free-slip bed: the wall particles carry the fluid's
+    tangential velocity and their own normal one (free_slip_wall_velocity), so a shift
+    changes no velocity. With the walls' own (zero) velocity the gradient holds a
+    shear of order |u| / dx and the correction changes u next to the bed."""
+    from types import SimpleNamespace
+
+    from sph.neighbours import find_neighbours
+    from sph.operators import build_operators
+    from sph.shifting import free_slip_wall_velocity, taylor_correct
+
+    dx = 0.05
+    pos, fluid, normals = _lattice_over_a_bed(dx)
+    n = len(pos)
+    nb = find_neighbours(pos, 2.5 * dx)
+    ops = build_operators(nb, np.full(n, dx * dx))
+    w = np.maximum(0.0, 1.0 - nb.r / (2.5 * dx)) ** 2
+    geom = SimpleNamespace(nb=nb, ops=ops, w=w)
+    u = np.where(fluid[:, None], [[2.0, 0.0]], [[0.0, 0.0]])
+    slip = free_slip_wall_velocity(geom, u, fluid, normals, np.zeros((n, 2)))
+    wet = ~fluid & (pos[:, 0] > 0) & (pos[:, 0] < 30 * dx)
+    assert np.allclose(slip[wet], [2.0, 0.0]) and np.array_equal(slip[fluid], u[fluid])
+    dr = np.where(fluid[:, None], [[0.0, 0.1 * dx]], 0.0)
+    first = fluid & (np.abs(pos[:, 1] - 0.5 * dx) < 1e-9) & (pos[:, 0] > 3 * dx) & (pos[:, 0] < 27 * dx)
+    corrected = taylor_correct(geom, slip, dr)
+    assert np.allclose(corrected[first], [2.0, 0.0], atol=1e-9)
+    sheared = taylor_correct(geom, u, dr, bounded=False)
+    assert np.all(sheared[first, 0] > 2.0 + 0.05)
