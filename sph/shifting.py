@@ -30,16 +30,12 @@ from .surface import kernel_moments, self_weight
 from .vectors import lengths
 
 MAX_SHIFT = 0.2  # |dr_i| at most this fraction of dx
-WALL_OFFSET = 0.5  # a free-slip wall neighbour counts this fraction of dx behind its wall line
 CLOSE_PAIR = 0.5  # neighbours closer than this fraction of dx push apart at the free surface too
 
 
 @njit(cache=True, parallel=True)
-def _shift_directions(offsets, indices, r, e, movable, close, is_wall, normals, offset):
-    """R_i, and the part of it from the neighbours closer than ``close``. A wall
-    neighbour j counts at r_j - offset n_j, where the fluid lattice's next row would
-    be: the wall layer lies dx/2 from the first fluid row, which sits dx from the
-    next, so that a fluid particle on the lattice beside a wall is pushed nowhere."""
+def _shift_directions(offsets, r, e, movable, close):
+    """R_i, and the part of it from the neighbours closer than ``close``."""
     n = offsets.shape[0] - 1
     out = np.zeros((n, 2))
     near = np.zeros((n, 2))
@@ -49,20 +45,19 @@ def _shift_directions(offsets, indices, r, e, movable, close, is_wall, normals, 
             continue
         rbar = 0.0
         for k in range(lo, hi):
-            rbar += _pair_distance(k, indices[k], r, e, is_wall, normals, offset)[0]
+            rbar += r[k]
         rbar /= hi - lo
         sx = sy = 0.0
         cx = cy = 0.0
         for k in range(lo, hi):
-            rk, ex, ey = _pair_distance(k, indices[k], r, e, is_wall, normals, offset)
-            if rk > 0.0:
-                q = rbar / rk
+            if r[k] > 0.0:
+                q = rbar / r[k]
                 w = q * q * q
-                sx += w * ex
-                sy += w * ey
-                if rk < close:
-                    cx += w * ex
-                    cy += w * ey
+                sx += w * e[k, 0]
+                sy += w * e[k, 1]
+                if r[k] < close:
+                    cx += w * e[k, 0]
+                    cy += w * e[k, 1]
         out[i, 0] = sx
         out[i, 1] = sy
         near[i, 0] = cx
@@ -70,36 +65,12 @@ def _shift_directions(offsets, indices, r, e, movable, close, is_wall, normals, 
     return out, near
 
 
-@njit(cache=True, inline="always")
-def _pair_distance(k, j, r, e, is_wall, normals, offset):
-    """(r, e_x, e_y) of pair k, with a wall neighbour j moved to r_j - offset n_j."""
-    if not is_wall[j]:
-        return r[k], e[k, 0], e[k, 1]
-    dx = r[k] * e[k, 0] + offset * normals[j, 0]
-    dy = r[k] * e[k, 1] + offset * normals[j, 1]
-    d = np.sqrt(dx * dx + dy * dy)
-    if d == 0.0:
-        return 0.0, 0.0, 0.0
-    return d, dx / d, dy / d
-
-
-def shift_vectors(geom, velocity, fluid, dt, beta, dx, normals=None):
+def shift_vectors(geom, velocity, fluid, dt, beta, dx):
     """dr_i for every particle: zero for walls; at free-surface particles tangential,
     but for the part from neighbours closer than CLOSE_PAIR dx, which pushes a pair
     apart along any direction (two free surfaces that meet, where p = 0 on both
-    sides and no pressure separates them).
-
-    ``normals`` (free-slip walls): the wall particles' normals (every non-fluid
-    particle is a wall). A frictionless wall is a mirror plane of the flow, and its
-    layer stands for the mirror image of the first fluid row, which lies dx behind
-    that row, WALL_OFFSET dx behind the layer: each wall neighbour counts there, so
-    the row is not pushed off the wall. Without them (no-slip walls) a wall neighbour
-    counts where it is."""
-    fluid = np.ascontiguousarray(fluid, dtype=np.bool_)
-    offset = 0.0 if normals is None else WALL_OFFSET * dx
-    normals = np.zeros((fluid.shape[0], 2)) if normals is None else np.ascontiguousarray(normals, dtype=np.float64)
-    R, near = _shift_directions(geom.nb.offsets, geom.nb.indices, geom.nb.r, geom.nb.e, fluid, CLOSE_PAIR * dx,
-                                ~fluid, normals, offset)
+    sides and no pressure separates them)."""
+    R, near = _shift_directions(geom.nb.offsets, geom.nb.r, geom.nb.e, fluid, CLOSE_PAIR * dx)
     scale = beta * dt * lengths(velocity)[:, None]
     fs = geom.free_surface
     far = R[fs] - near[fs]

@@ -447,8 +447,7 @@ class Stepper:
         wall margins, from ``geom``, the step's geometry (at state.positions; for the
         implicit step, converged onto them)."""
         ph = self.scene.physics
-        dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx,
-                           self.normals if self.free_slip else None)
+        dr = shift_vectors(geom, state.velocity, self.fluid, dt, ph.shifting, self.dx)
         r = limit_to_walls(state.positions, state.positions + dr, self.walls, self.margin)
         dr = r - state.positions
         u = state.velocity

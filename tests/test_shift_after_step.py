@@ -128,36 +128,6 @@ def _lattice_over_a_bed(dx=0.05, columns=30, rows=8):
     return pos, is_fluid, normals
 
 
-def test_a_lattice_beside_a_wall_is_not_pushed_off_it():
-    """The shift counts a wall neighbour where the lattice's next row would be
-    (WALL_OFFSET dx behind the wall line): the first fluid row, dx/2 over the wall
-    layer, is pushed no farther off the wall (the one layer leaves the support
-    below it thinner than above, so the push is towards the wall, where the wall
-    margin holds it). Counted at the wall line itself, the layer at dx/2 pushes the
-    row up by more than MAX_SHIFT allows, every step."""
-    from types import SimpleNamespace
-
-    from sph.neighbours import find_neighbours
-    from sph.shifting import MAX_SHIFT, _shift_directions, limit_to_walls, shift_vectors
-
-    dx = 0.05
-    pos, fluid, normals = _lattice_over_a_bed(dx)
-    n = len(pos)
-    nb = find_neighbours(pos, 2.5 * dx)
-    geom = SimpleNamespace(nb=nb, free_surface=np.zeros(n, bool), surface_normal=np.zeros((n, 2)))
-    velocity = np.tile([1.0, 0.0], (n, 1))
-    dt = 0.25 * dx
-    dr = shift_vectors(geom, velocity, fluid, dt=dt, beta=0.08, dx=dx, normals=normals)
-    inner_x = (pos[:, 0] > 3 * dx) & (pos[:, 0] < 27 * dx)  # away from the block's ends
-    first = fluid & inner_x & (np.abs(pos[:, 1] - 0.5 * dx) < 1e-9)
-    assert np.all(dr[first, 1] <= 0.0) and np.max(np.abs(dr[first, 0])) < 1e-9 * dx
-    held = limit_to_walls(pos, pos + dr, (30 * dx, 10 * dx, False), 0.5 * dx)
-    assert np.max(np.abs(held[first] - pos[first])) < 1e-12
-    # the same pairs with the wall neighbours at the wall line
-    R, _ = _shift_directions(nb.offsets, nb.indices, nb.r, nb.e, fluid, 0.5 * dx, ~fluid, normals, 0.0)
-    assert np.all(0.08 * dt * R[first, 1] > MAX_SHIFT * dx)
-
-
 def test_the_velocity_correction_sees_no_shear_at_a_free_slip_wall():
     """A uniform flow along a free-slip bed: the wall particles carry the fluid's
     tangential velocity and their own normal one (free_slip_wall_velocity), so a shift

@@ -1,6 +1,6 @@
 """The Zhou impact at finer and finer lattices: prints a table (docs/validation.md).
 
-    python docs/validation/zhou_resolution.py [--dx 0.02,0.0118,0.005,0.0035]
+    python docs/validation/zhou_resolution.py [--dx 0.02,0.0118,0.0059]
                                               [--runs runs/zhou_resolution] [--scheme implicit]
                                               [--end-time 1.0] [--workers 2]
 
@@ -14,9 +14,9 @@ t sqrt(g/H) and rho g H, the record's values at both ends of its clock (t0 = 3.3
 within dx of the wall, when gauge H2 wets (sph.validation.first_arrival: depth > 0.02 H,
 held for 0.1), H1's depth just behind the tip (sph.validation.tip_depth), the wall
 pressure's rise (p > 0.25 through the 0.1 sensor; "> T" where it has not risen by the
-run's end T) and its mean over the impact's first half unit (2.9-3.4), first over the
-record's sensor (the wall's mean over 0.115-0.205 m, probe P), then at the wall point
-z = 0.16 m (probe P_point), where three frictionless SPH solutions at H/dx = 400
+run's end T) and its mean over the impact's first half unit (2.9-3.4), first at the
+literature's probe P1, 0.2 H above the bed, where the record is compared, then at the
+wall point z = 0.16 m (probe P_point), where three frictionless SPH solutions at H/dx = 400
 (sph.validation.ZHOU_REFERENCES, simulations, not measurements) give their rows, and
 Marrone et al. (2011)'s delta-SPH at the probe it calls P1 (data/README.md) the last.
 """
@@ -60,7 +60,8 @@ def row(out, dx):
     p = V.read_probes(out / "probes.csv")
     g, H = scene.gravity_magnitude, scene.water_height
     T = p["time"] * np.sqrt(g / H)
-    model = V.zhou_model(p["time"], p["H1"], p["H2"], p["P"], H=H, rho=scene.fluid.density, g=g)
+    record_probe = "P1" if "P1" in p.dtype.names else "P"  # the probe at 0.2 H (the band in older runs)
+    model = V.zhou_model(p["time"], p["H1"], p["H2"], p[record_probe], H=H, rho=scene.fluid.density, g=g)
     e = V.zhou_impact(model, V.zhou(V.ZHOU_T0_RANGE[0], H=H, rho=scene.fluid.density, g=g))
     passes, tip = V.front_arrivals(T, p["front"], scene.tank.length, dx)
     wets = V.first_arrival(*model["H2"])
@@ -110,7 +111,7 @@ def reference_rows():
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dx", default="0.02,0.0118,0.005,0.0035")
+    ap.add_argument("--dx", default="0.02,0.0118,0.0059")
     ap.add_argument("--runs", default=str(ROOT / "runs" / "zhou_resolution"))
     ap.add_argument("--scheme", default="implicit", choices=("implicit", "explicit"))
     ap.add_argument("--end-time", type=float, default=1.0)
@@ -123,7 +124,7 @@ def main():
     outs = dict(zip(sorted(dxs), outs))
     print(f"{args.scheme} scheme, regular lattice, to t = {args.end_time:g} s")
     print("| dx [m] | fluid particles | status | tip passes H2 | tip at the wall | H2 wets | H1 behind the tip [H] "
-          "| rise, 0.115-0.205 m | impact mean, 0.115-0.205 m | rise at 0.16 m | impact mean at 0.16 m |")
+          "| rise at P1 (0.2 H) | impact mean at P1 | rise at 0.16 m | impact mean at 0.16 m |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for dx in dxs:
         line, _ = row(outs[dx], dx)
