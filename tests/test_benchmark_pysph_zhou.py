@@ -29,12 +29,16 @@ def test_depths_are_the_case_files_gauges_on_the_particles():
     assert d[1] == direct > 0.3  # the drop's volume counts, as on a wave gauge
 
 
+def _right_wall_layers(dx, W):
+    """Two layers of PySPH wall particles behind the wall x = W, up to 0.4 m: (ys, x, y)."""
+    ys = np.arange(0.0, 0.4, dx) + dx / 2
+    return ys, np.concatenate([np.full(ys.size, W + dx / 2), np.full(ys.size, W + 1.5 * dx)]), np.concatenate([ys, ys])
+
+
 def test_wall_pressure_is_the_first_layers_mean_over_the_band():
     bench = load("pysph_zhou.py")
     dx, W = 0.02, 3.22
-    ys = np.arange(0.0, 0.4, dx) + dx / 2
-    bx = np.concatenate([np.full(ys.size, W + dx / 2), np.full(ys.size, W + 1.5 * dx)])
-    by = np.concatenate([ys, ys])
+    ys, bx, by = _right_wall_layers(dx, W)
     bp = np.stack([np.concatenate([ys, 100 + ys]), np.concatenate([2 * ys, 200 + ys])])  # two frames
     p = bench.wall_pressure(bx, by, bp, W, dx, (0.115, 0.205))
     band = ys[(ys >= 0.115) & (ys <= 0.205)]
@@ -46,9 +50,7 @@ def test_wall_pressure_is_the_first_layers_mean_over_the_band():
 def test_the_point_pressure_is_linear_between_the_first_layers_particles():
     bench = load("pysph_zhou.py")
     dx, W = 0.0118, 3.22
-    ys = np.arange(0.0, 0.4, dx) + dx / 2
-    bx = np.concatenate([np.full(ys.size, W + dx / 2), np.full(ys.size, W + 1.5 * dx)])
-    by = np.concatenate([ys, ys])
+    ys, bx, by = _right_wall_layers(dx, W)
     bp = np.stack([np.concatenate([3 * ys + 1, 0 * ys]), np.concatenate([-ys, 100 + ys])])  # linear in y
     assert bench.wall_point_pressure(bx, by, bp, W, dx, 0.12) == pytest.approx([3 * 0.12 + 1, -0.12])
     with pytest.raises(ValueError, match="first layer"):
