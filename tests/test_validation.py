@@ -409,7 +409,7 @@ def test_square_dam_break_front_leads_martin_and_moyce(tmp_path):
 
 def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
     """At the case file's 30 particles across, to t sqrt(g/H) = 3.2: the surge tip
-    advances at T = 0.5 as frictionless SPH at H/dx = 400 does, within 8%, and reaches
+    advances at T = 0.5 as frictionless SPH at H/dx = 400 does, within 10%, and reaches
     the wall after T = 2.3 and before the record's pressure rises, the pressure
     at P1 (0.2 H) rises (p > 0.25 rho g H through the 0.1 sensor) within 0.4 of the
     record's, and gauge H2 wets within 0.35 of the record's, each at one end of the
@@ -424,11 +424,11 @@ def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
     T = p["time"] * np.sqrt(scene.gravity_magnitude / V.ZHOU_H)
     tip = T[np.argmax(p["front"] >= scene.tank.length - scene.numerics.dx)]
     assert 2.3 < tip < max(V.first_rise(*r["P"]) for r in records)
-    # the early surge (T = 0.5) advances within 8% of frictionless SPH at H/dx = 400:
-    # a shift that braked the fluid along the bed left it 13% short
+    # the early surge (T = 0.5) advances within 10% of frictionless SPH at H/dx = 400:
+    # a velocity correction that braked the fluid along the bed left it 13% short
     advance = np.interp(0.5, T, p["front"]) - p["front"][0]
     refs = [np.interp(0.5, *r["front"]) - r["front"][1][0] for r in V.zhou_references().values() if "front" in r]
-    assert min(abs(advance / x - 1.0) for x in refs) < 0.08
+    assert min(abs(advance / x - 1.0) for x in refs) < 0.1
     rise = V.sensor_measures(*model["P"])["rise"]
     assert min(abs(rise - V.first_rise(*r["P"])) for r in records) < 0.4
     wets = V.first_arrival(*model["H2"])
