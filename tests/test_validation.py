@@ -408,14 +408,14 @@ def test_square_dam_break_front_leads_martin_and_moyce(tmp_path):
 
 
 def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
-    """At the case file's 30 particles across, to t sqrt(g/H) = 3.2: the surge tip
+    """At the case file's 30 particles across, to t sqrt(g/H) = 5.1: the surge tip
     advances at T = 0.5 as frictionless SPH at H/dx = 400 does, within 10%, and reaches
     the wall after T = 2.3 and before the record's pressure rises, the pressure
     at P1 (0.2 H) rises (p > 0.25 rho g H through the 0.1 sensor) within 0.4 of the
     record's, and gauge H2 wets within 0.35 of the record's, each at one end of the
     record's clock at least. Coarser lattices leave the run-up jet
     one particle thick, and the wall's reading is then a matter of chance."""
-    scene = load_scene(CASES / "zhou_1999.toml", overrides=["numerics.end_time=0.8", "output.interval=0.1"])
+    scene = load_scene(CASES / "zhou_1999.toml", overrides=["numerics.end_time=1.25", "output.interval=0.25"])
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed"
     p = V.read_probes(tmp_path / "probes.csv")
@@ -429,6 +429,13 @@ def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
     advance = np.interp(0.5, T, p["front"]) - p["front"][0]
     refs = [np.interp(0.5, *r["front"]) - r["front"][1][0] for r in V.zhou_references().values() if "front" in r]
     assert min(abs(advance / x - 1.0) for x in refs) < 0.1
+    # at the sensor's centre the impact's first half unit and the plateau read
+    # frictionless SPH at H/dx = 400 (at 0.05 and 0.03 of their range: the paper's dx
+    # holds them closer, docs/validation.md); with the walls' zero velocity in the
+    # shift's correction they read 0.30 and 0.43 against 0.19-0.20 and 0.37-0.38
+    point = V.zhou_model(p["time"], p["H1"], p["H2"], p["P_point"])["P"]
+    m = V.point_measures(*point, V.reference_measures())
+    assert m["P_point_impact_error"] < 0.05 and m["P_point_plateau_error"] < 0.03, m
     rise = V.sensor_measures(*model["P"])["rise"]
     assert min(abs(rise - V.first_rise(*r["P"])) for r in records) < 0.4
     wets = V.first_arrival(*model["H2"])

@@ -173,7 +173,7 @@ def zhou_section(base, figdir):
                label="delta-SPH, H/dx = 320 (Marrone et al. 2011), its probe P1")
     rows, gauge_rows, notes, point_rows = [], [], [], []
     for (label, scheme), members in ordered(ensembles(base, "zhou_1999")):
-        errors, points = {t0: [] for t0 in ends}, []
+        errors, points, tips = {t0: [] for t0 in ends}, [], []
         for seed, s, p in members:
             if s["status"] != "completed" or RECORD_PROBE not in p.dtype.names:
                 continue
@@ -182,6 +182,8 @@ def zhou_section(base, figdir):
                 errors[t0].append(V.zhou_errors(model, exps[t0]))
             point = point_series(p)
             points.append(None if point is None else V.sensor_measures(*point))
+            tips.append(V.front_arrivals(p["time"] * np.sqrt(9.81 / V.ZHOU_H), p["front"],
+                                         s["scene"]["tank"]["length"], s["scene"]["numerics"]["dx"]))
             if seed == 0:
                 dx = s["scene"]["numerics"]["dx"]
                 sensor = V.moving_average(*model["P"], V.ZHOU_SENSOR_WINDOW)
@@ -202,6 +204,7 @@ def zhou_section(base, figdir):
         points = [m for m in points if m is not None]
         if points:
             point_rows.append(f"| {dx} | {scheme} | {len(points)} | "
+                              + " | ".join(median_range([t[i] for t in tips]) for i in range(2)) + " | "
                               + " | ".join(median_range([m[k] for m in points]) for k in POINT_MEASURES) + " |")
     for i, (name, yl) in enumerate((("H1", "h/H at x = 2.725 m"), ("H2", "h/H at x = 2.228 m"),
                                     ("P1", "p/(rho g H), right wall at 0.12 m (P1)"),
@@ -235,9 +238,12 @@ def zhou_section(base, figdir):
                   "|" + "---|" * (5 + len(rms))]
     ref = [V.sensor_measures(*r["P"]) for r in refs.values()]
     refspan = {key: f"{min(m[key] for m in ref):.2f}-{max(m[key] for m in ref):.2f}" for key in POINT_MEASURES}
-    point_head = [f"| dx | scheme | runs | onset ({refspan['onset']}) | rise ({refspan['rise']}) | mean over "
+    fronts = [V.front_arrivals(*r["front"], r["tank"], r["dx"]) for r in refs.values() if "front" in r]
+    tipspan = [record_span([f[i] for f in fronts]) for i in range(2)]
+    point_head = [f"| dx | scheme | runs | tip passes H2 ({tipspan[0]}) | tip at the wall ({tipspan[1]}) | "
+                  f"onset ({refspan['onset']}) | rise ({refspan['rise']}) | mean over "
                   f"{V.ZHOU_IMPACT[0]}-{V.ZHOU_IMPACT[1]} ({refspan['impact']}) | plateau ({refspan['plateau']}) |",
-                  "|---|---|---|---|---|---|---|"]
+                  "|---|---|---|---|---|---|---|---|---|"]
     return (head + rows, gauge_head + gauge_rows, notes, (point_head + point_rows if point_rows else []))
 
 
@@ -497,8 +503,9 @@ def write_report(base, docs):
                   "sensor's centre), the same runs against three frictionless SPH solutions at",
                   "H/dx = 400 (data/README.md: TrixiParticles.jl's WCSPH and EDAC, and De Courcy et",
                   "al. 2024's incompressible delta-SPH; simulations, not measurements), read through",
-                  f"the same 0.1 sensor (onset: first p > {V.ZHOU_ONSET} rho g H); the references' range in the",
-                  "headings, the median and range of each ensemble in the cells:", ""] + point_table + [""]
+                  f"the same 0.1 sensor (onset: first p > {V.ZHOU_ONSET} rho g H), with the surge tip (the largest",
+                  "fluid x: when it passes gauge H2 and comes within dx of the wall); the references' range",
+                  "in the headings, the median and range of each ensemble in the cells:", ""] + point_table + [""]
     lines += ["![zhou](validation/figures/zhou_1999.png)", ""]
     snaps = zhou_snapshots(base, figdir)
     if snaps:
