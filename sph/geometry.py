@@ -5,11 +5,48 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from numba import njit, prange
+
 from .kernel import _kernel_arrays, kernel_code
 from .neighbours import Neighbours, find_neighbours
-from .operators import Operators, build_operators, quadratic_gradient
+from .operators import Operators, build_operators, quadratic_gradient, row_sums, standard_laplacian_rows
 from .particles import WALL
 from .surface import SurfaceThresholds, dry_walls, free_surface, normals_out_of_walls
+
+
+# Every row of the pressure equation needs a clearly negative diagonal: a row whose
+# diagonal vanishes or changes sign amplifies its right-hand side or inverts it.
+# A wall row n_i . G_i(p) = ... has the diagonal -sum_j n_i . g_ij, near -1 / dx on a
+# wall with a full fluid support; with 2-4 fluid neighbours it can vanish or change
+# sign. A wall row whose diagonal is above -WEAK_DIAGONAL / dx takes the contact-line
+# form (sph.pressure), which is well posed on any support.
+WEAK_DIAGONAL = 0.25
+# A fluid row L_i(p) = ... has the diagonal -sum_j psi_ij, near -3 / dx^2 on a lattice;
+# a disordered support (a compressed pile, a blow-up) can make the consistent psi sum
+# to zero or less. A fluid row whose diagonal is above -WEAK_LAPLACIAN / dx^2 takes
+# the standard (Morris) Laplacian, whose diagonal is negative on any support.
+WEAK_LAPLACIAN = 1.0
+
+
+@njit(cache=True, parallel=True)
+def _gradient_diagonals(offsets, g, normals, rows, out):
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        if not rows[i]:
+            continue
+        s = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            s += normals[i, 0] * g[k, 0] + normals[i, 1] * g[k, 1]
+        out[i] = -s
+
+
+def wall_row_diagonals(nb, g, normals, rows):
+    """-sum_j n_i . g_ij, the diagonal of the wall row n_i . G_i(p) (sph.pressure), on
+    ``rows``; 0 elsewhere."""
+    out = np.zeros(nb.n)
+    _gradient_diagonals(nb.offsets, g, np.ascontiguousarray(normals, dtype=np.float64),
+                        np.ascontiguousarray(rows, dtype=np.bool_), out)
+    return out
 
 
 @dataclass(frozen=True)
@@ -30,7 +67,11 @@ class Geometry:
     w: np.ndarray  # W_ij of every pair of nb
     dw: np.ndarray  # dW/dr(r_ij) of every pair of nb
     dry: np.ndarray  # (N,) wall particles outside the fluid
-    contact: np.ndarray  # (N,) wet wall particles at a contact line (hydrostatic rows, sph.pressure)
+    contact: np.ndarray  # (N,) wet wall particles at a contact line (hydrostatic rows, sph.pressure),
+    # weak ones included
+    weak: np.ndarray  # (N,) rows whose diagonal is not clearly negative in their own form, and
+    # take a sound one: wall rows the contact-line form (WEAK_DIAGONAL), fluid rows the
+    # standard Laplacian (WEAK_LAPLACIAN)
     free_surface: np.ndarray  # (N,) free-surface fluid particles (p = 0)
     surface_normal: np.ndarray  # (N, 2) outward unit normal estimate (lopsidedness direction)
     boundary_g: np.ndarray  # (M, 2) gradient coefficients of the boundary rows (walls, free surface)
@@ -62,7 +103,7 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
         dry, contact = dry_walls(nb_walls, volumes, w_walls, is_wall, normals, params.thresholds, params.h,
                                  params.h / params.h_over_dx, params.kernel, submerged)
     else:  # the dry walls are known
-        dry, contact = frozen.dry, frozen.contact
+        dry, contact = frozen.dry, frozen.contact  # (weak rows included)
     nb = search(positions, params.h, active=~dry)
     w, dw = _kernel_arrays(nb.r, params.h, kcode)
     ops = build_operators(nb, volumes, params.scheme, params.weight, params.kernel, kernel_values=(w, dw))
@@ -74,16 +115,28 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
         normal = normals_out_of_walls(nb, is_wall, normals, free, normal)
     else:
         free, normal = frozen.free_surface, frozen.surface_normal
+    dx = params.h / params.h_over_dx
+    # (the free-surface detection reads B1, B2 and the kernel moments, not psi)
+    weak_fluid = ~is_wall & ~free & ops.valid & ~(row_sums(nb, ops.psi) > WEAK_LAPLACIAN / dx**2)
+    if weak_fluid.any():
+        standard_laplacian_rows(nb, dw, volumes, weak_fluid, ops.psi)
     boundary_g = ops.g
+    rows = is_wall & ~dry & ~contact
     if params.boundary_gradient == "quadratic":
-        rows = is_wall & ~dry & ~contact
         boundary_g, ok = quadratic_gradient(nb, volumes, w, rows, base=ops.g)
         # a one-sided support too thin for the quadratic fit keeps the linear-exact gradient
         bad = rows & ~ok
         if bad.any():
             pair_rows = np.repeat(bad, nb.counts())
             boundary_g[pair_rows] = ops.g[pair_rows]
-    return Geometry(nb, ops, w, dw, dry, contact, free, normal, boundary_g)
+    diagonal = wall_row_diagonals(nb, boundary_g, normals, rows)
+    weak = rows & ~(diagonal < -WEAK_DIAGONAL / dx)  # (NaN: weak)
+    if weak.any():
+        contact = contact | weak
+    if frozen is not None:  # (the kept contact rows hold the first pass's weak ones)
+        weak = weak | (frozen.weak & is_wall)
+    weak = weak | weak_fluid
+    return Geometry(nb, ops, w, dw, dry, contact, weak, free, normal, boundary_g)
 
 
 def geometry_params(scene):

@@ -21,10 +21,12 @@ import numpy as np
 from .physics import (
     effective_viscosity,
     implicit_viscous_predictor,
+    pair_viscosity,
     sps_acceleration,
     viscous_acceleration,
     viscous_laplacian_coefficients,
 )
+from .shifting import free_slip_wall_velocity
 
 
 @dataclass(frozen=True)
@@ -63,14 +65,17 @@ class Gravity:
 
 
 class Viscosity:
-    """nu_eff,i L_i(u) with nu_eff = nu0 + c_a dx |u_i| (physical plus artificial).
+    """nu_eff,i L_i(u) with nu_eff = nu0 + c_a dx |u_i| (physical plus artificial), the
+    artificial part between fluid particles only.
 
     The Laplacian's coefficients (sph.physics.viscous_laplacian_coefficients) see the
     fluid only for free-slip walls, every neighbour for no-slip walls. ``implicit``:
     the term is taken at u* by :class:`ImplicitViscosity`, which carries this unit."""
 
-    def __init__(self, nu0, c_a, dx, volumes, sources, walls, implicit=False):
+    def __init__(self, nu0, c_a, dx, volumes, sources, walls, fluid, implicit=False):
         self.nu0, self.c_a, self.dx, self.volumes, self.sources = nu0, c_a, dx, volumes, sources
+        self.fluid = fluid
+        self.wall_rows = ~fluid
         self.implicit = implicit
         self._last = (None, None)  # (geometry, coefficients): a pass asks for them more than once
         src = "fluid" if sources is not None else "fluid, wall"
@@ -80,28 +85,51 @@ class Viscosity:
 
     def coefficients(self, geom):
         if self._last[0] is not geom:
-            self._last = (geom, viscous_laplacian_coefficients(geom, self.volumes, self.sources))
+            self._last = (geom, viscous_laplacian_coefficients(geom, self.volumes, self.sources, self.wall_rows))
         return self._last[1]
 
     def nu(self, u):
         return effective_viscosity(u, self.nu0, self.c_a, self.dx)
 
+    def terms(self, geom, u):
+        """(coefficients, nu): the viscous term is nu_i sum_j coefficients_ij (u_j - u_i),
+        with the artificial viscosity between fluid particles only (a wall particle's
+        own row, and a no-slip wall's pairs, take nu0)."""
+        psi = self.coefficients(geom)
+        if self.c_a == 0.0:
+            return psi, np.full(len(u), self.nu0)
+        nu = np.where(self.fluid, self.nu(u), self.nu0)
+        if self.sources is not None:  # free-slip: the walls are not in the sums
+            return psi, nu
+        return pair_viscosity(geom, psi, nu, self.nu0, self.fluid), np.ones(len(u))
+
     def acceleration(self, ps):
-        return viscous_acceleration(ps.geom, self.coefficients(ps.geom), ps.u_k, self.nu(ps.u_k))
+        coefficients, nu = self.terms(ps.geom, ps.u_k)
+        return viscous_acceleration(ps.geom, coefficients, ps.u_k, nu)
 
     def largest_nu(self, u):
         return float(np.max(self.nu(u), initial=0.0))
 
 
 class SPS:
-    """(1/rho) div tau of the SPS turbulence model (Lo & Shao 2002)."""
+    """(1/rho) div tau of the SPS turbulence model (Lo & Shao 2002). ``free_slip``:
+    (fluid mask, wall normals, wall velocity) of a free-slip scene, whose walls carry
+    the fluid's tangential velocity in the velocity gradient
+    (sph.shifting.free_slip_wall_velocity), so a frictionless wall makes no shear;
+    None: no-slip walls, whose own velocity enters it."""
 
-    def __init__(self, dx, c_s, c_v):
+    def __init__(self, dx, c_s, c_v, free_slip=None):
         self.dx, self.c_s, self.c_v = dx, c_s, c_v
-        self.unit = Unit("momentum", "sps turbulence", "fluid, wall <- fluid, wall", f"C_s = {c_s:g}, C_v = {c_v:g}")
+        self.free_slip = free_slip
+        walls = "free-slip walls carry the fluid's tangential u" if free_slip is not None else "no-slip walls"
+        self.unit = Unit("momentum", "sps turbulence", "fluid, wall <- fluid, wall",
+                         f"C_s = {c_s:g}, C_v = {c_v:g}; {walls}")
 
     def acceleration(self, ps):
-        return sps_acceleration(ps.geom, ps.u_k, self.dx, self.c_s, self.c_v)
+        u = ps.u_k
+        if self.free_slip is not None:
+            u = free_slip_wall_velocity(ps.geom, u, *self.free_slip)
+        return sps_acceleration(ps.geom, u, self.dx, self.c_s, self.c_v)
 
 
 class ImplicitViscosity:
@@ -118,8 +146,8 @@ class ImplicitViscosity:
     def predict(self, ps, u_star, u_wall):
         """u* from the explicit u* (``u_star``); the walls keep ``u_wall``."""
         geom, dt = ps.geom, ps.dt
-        psi = self.viscosity.coefficients(geom)
-        dt_nu = dt * self.viscosity.nu(ps.u_k)
+        psi, nu = self.viscosity.terms(geom, ps.u_k)
+        dt_nu = dt * nu
         known = u_wall.copy()
         if self.pressure_force and ps.p_k is not None:
             force = geom.ops.gradient(ps.p_k)
@@ -165,9 +193,10 @@ def describe(scene, terms):
     return units
 
 
-def build_model(scene, particles, fluid):
+def build_model(scene, particles, fluid, wall_velocity):
     """(explicit momentum terms, implicit momentum terms, the viscous term or None)
-    of a validated scene: only the terms the scene asks for."""
+    of a validated scene: only the terms the scene asks for. wall_velocity: (N, 2),
+    the walls' velocity (sph.stepping.wall_velocity)."""
     f, ph, n = scene.fluid, scene.physics, scene.numerics
     terms, implicit = [], []
     if np.any(np.asarray(f.gravity) != 0.0):
@@ -176,12 +205,13 @@ def build_model(scene, particles, fluid):
     if f.viscosity > 0.0 or ph.artificial_viscosity > 0.0:
         implicit_step = n.viscous_step in ("implicit", "implicit-pressure")
         viscosity = Viscosity(f.viscosity, ph.artificial_viscosity, n.dx, particles.volumes,
-                              fluid if ph.walls == "free-slip" else None, ph.walls, implicit=implicit_step)
+                              fluid if ph.walls == "free-slip" else None, ph.walls, fluid, implicit=implicit_step)
         if not implicit_step:
             terms.append(viscosity)
         else:
             implicit.append(ImplicitViscosity(viscosity, fluid, f.density,
                                               pressure_force=n.viscous_step == "implicit-pressure"))
     if ph.turbulence == "sps":
-        terms.append(SPS(n.dx, ph.smagorinsky, ph.blending))
+        free_slip = (fluid, particles.normals, wall_velocity) if ph.walls == "free-slip" else None
+        terms.append(SPS(n.dx, ph.smagorinsky, ph.blending, free_slip))
     return terms, implicit, viscosity

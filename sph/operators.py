@@ -158,6 +158,39 @@ def _standard_coefficients(indices, r, e, volumes, dw, g, psi):
         psi[k] = -2.0 * vw / r[k] if r[k] > 0.0 else 0.0
 
 
+@njit(cache=True, parallel=True)
+def _standard_laplacian_rows(offsets, r, dw, volumes, indices, rows, psi):
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        if rows[i]:
+            for k in range(offsets[i], offsets[i + 1]):
+                psi[k] = -2.0 * volumes[indices[k]] * dw[k] / r[k] if r[k] > 0.0 else 0.0
+
+
+def standard_laplacian_rows(nb, dw, volumes, rows, psi):
+    """Put the standard (Morris) Laplacian's coefficients -2 V_j W'(r_ij) / r_ij into
+    ``psi`` on ``rows``, in place: non-negative on any support, so the row's diagonal
+    -sum_j psi_ij is negative wherever the particle has a neighbour."""
+    _standard_laplacian_rows(nb.offsets, nb.r, dw, np.ascontiguousarray(volumes, dtype=np.float64), nb.indices,
+                             np.ascontiguousarray(rows, dtype=np.bool_), psi)
+
+
+@njit(cache=True, parallel=True)
+def _row_sums(offsets, values, out):
+    for i in prange(offsets.shape[0] - 1):
+        s = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            s += values[k]
+        out[i] = s
+
+
+def row_sums(nb, values):
+    """sum_j values_ij per particle, (N,), of a per-pair array."""
+    out = np.zeros(nb.n)
+    _row_sums(nb.offsets, np.ascontiguousarray(values, dtype=np.float64), out)
+    return out
+
+
 @njit(cache=True, inline="always")
 def _det3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     return (a00 * (a11 * a22 - a12 * a21)

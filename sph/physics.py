@@ -9,6 +9,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numba import njit, prange
 
+from .operators import standard_laplacian_rows
 from .pressure import _row_lengths
 from .vectors import lengths
 
@@ -21,15 +22,6 @@ def effective_viscosity(velocity, nu0, c_a, dx):
 
 
 @njit(cache=True, parallel=True)
-def _standard_rows(offsets, indices, r, dw, volumes, rows, psi):
-    n = offsets.shape[0] - 1
-    for i in prange(n):
-        if rows[i]:
-            for k in range(offsets[i], offsets[i + 1]):
-                psi[k] = -2.0 * volumes[indices[k]] * dw[k] / r[k] if r[k] > 0.0 else 0.0
-
-
-@njit(cache=True, parallel=True)
 def _drop_pairs(offsets, indices, sources, psi):
     n = offsets.shape[0] - 1
     for i in prange(n):
@@ -38,24 +30,48 @@ def _drop_pairs(offsets, indices, sources, psi):
                 psi[k] = 0.0
 
 
-def viscous_laplacian_coefficients(geom, volumes, sources=None):
+def viscous_laplacian_coefficients(geom, volumes, sources=None, walls=None):
     """Laplacian coefficients of the viscous term: the scene's operator inside the
-    fluid, the standard (Morris) Laplacian at free-surface particles, where the
-    consistent B2 reaches 10^5 and the viscous term blew up, with the geometry's
-    kernel derivatives. Rows where the operator is undefined (isolated particles)
-    get 0.
+    fluid; the standard (Morris) Laplacian at free-surface particles and at wall
+    particles, whose supports are one-sided: there the consistent B2 is near
+    singular (10^5 at the surface, 10^6-10^8 at a wall with a thin fluid layer, where
+    the interior has about 2.6) and turns the velocity's noise into accelerations of
+    hundreds of g. The Morris form is bounded by the velocity differences on any
+    support. Rows where the operator is undefined (isolated particles) get 0.
 
     ``sources``: the particles whose velocity the term sees (None: every
     neighbour). Fluid only gives free-slip walls: a wall neighbour neither drags
     nor pushes, so no viscous term acts as a bed friction; every neighbour gives
-    no-slip walls (the wall's own velocity enters the sum)."""
+    no-slip walls (the wall's own velocity enters the sum). ``walls``: (N,) mask of
+    the wall particles (None: no wall rows)."""
     psi = geom.ops.psi.copy()
     rows = geom.free_surface | ~geom.ops.valid
+    if walls is not None:
+        rows = rows | walls
     if rows.any():
-        _standard_rows(geom.nb.offsets, geom.nb.indices, geom.nb.r, geom.dw, volumes, rows, psi)
+        standard_laplacian_rows(geom.nb, geom.dw, volumes, rows, psi)
     if sources is not None:
         _drop_pairs(geom.nb.offsets, geom.nb.indices, np.ascontiguousarray(sources, dtype=np.bool_), psi)
     return psi
+
+
+@njit(cache=True, parallel=True)
+def _pair_viscosity(offsets, indices, psi, nu, nu0, fluid, out):
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        for k in range(offsets[i], offsets[i + 1]):
+            out[k] = psi[k] * (nu[i] if fluid[i] and fluid[indices[k]] else nu0)
+
+
+def pair_viscosity(geom, psi, nu, nu0, fluid):
+    """psi_ij nu_ij with nu_ij = nu_eff,i between fluid particles and nu0 where either
+    is a wall particle: the artificial part acts between fluid particles only, so a
+    no-slip wall drags with the physical viscosity alone. Used as the coefficients
+    of :func:`viscous_acceleration` with nu = 1."""
+    out = np.empty_like(psi)
+    _pair_viscosity(geom.nb.offsets, geom.nb.indices, psi, np.ascontiguousarray(nu, dtype=np.float64), float(nu0),
+                    np.ascontiguousarray(fluid, dtype=np.bool_), out)
+    return out
 
 
 @njit(cache=True, parallel=True)

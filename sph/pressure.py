@@ -67,7 +67,7 @@ LAPLACE_ROW, NEUMANN_ROW, SURFACE_ROW, CONTACT_ROW = 0, 1, 2, 3
 
 @njit(cache=True, parallel=True)
 def _fill_rows(offsets, indices, psi, g, w, is_fluid, row_vector, row_type, unknown, row_of, known_p, rhs,
-               indptr, cols, vals, b):
+               indptr, cols, vals, b, diagonals):
     n = offsets.shape[0] - 1
     for i in prange(n):
         row = row_of[i]
@@ -103,6 +103,7 @@ def _fill_rows(offsets, indices, psi, g, w, is_fluid, row_vector, row_type, unkn
                 pos += 1
             else:
                 bi -= c * known_p[j]
+        diagonals[row] = diag
         scale = 1.0 / diag if diag != 0.0 else 1.0
         cols[indptr[row]] = row
         vals[indptr[row]] = 1.0
@@ -157,11 +158,32 @@ def assemble(geom, kind, normals, rhs, known_p=None, surface_distance=None, full
     cols = np.empty(indptr[-1], dtype=index)
     vals = np.empty(indptr[-1])
     b = np.empty(len(lengths))
+    diagonals = np.zeros(len(lengths))
     _fill_rows(nb.offsets, nb.indices, geom.ops.psi, geom.boundary_g, geom.w, kind == FLUID, row_vector,
                row_type, unknown, row_of, known_p, np.ascontiguousarray(rhs, dtype=np.float64),
-               indptr, cols, vals, b)
+               indptr, cols, vals, b, diagonals)
+    if CHECK_DIAGONALS:
+        check_diagonals(diagonals, row_type, unknown, row_of)
     A = sp.csr_matrix((vals, cols, indptr), shape=(len(lengths), len(lengths)))
     return A, b, unknown
+
+
+# the test suite sets this: every assembled system is checked for unsound rows
+CHECK_DIAGONALS = False
+
+
+def check_diagonals(diagonals, row_type, unknown, row_of):
+    """Raise AssertionError if a Laplacian or wall-gradient row of an unknown has a
+    diagonal that is not negative (its sum over the neighbours, before the row is
+    scaled): such a row amplifies or inverts its right-hand side. Wall rows whose
+    diagonal is weak take the contact-line form (sph.geometry.WEAK_DIAGONAL)."""
+    rows = (unknown >= 0) & ((row_type == LAPLACE_ROW) | (row_type == NEUMANN_ROW))
+    d = diagonals[row_of[rows]]
+    bad = ~(d < 0.0)
+    if bad.any():
+        k = np.flatnonzero(rows)[bad]
+        raise AssertionError(f"pressure rows with a non-negative diagonal: particles {k[:10].tolist()} "
+                             f"(row types {row_type[k[:10]].tolist()}, diagonals {d[bad][:10].tolist()})")
 
 
 # a kept preconditioner is rebuilt once the extra applications it has cost add up to
@@ -534,13 +556,17 @@ def _hydrostatic_differences(offsets, indices, r, e, w, is_fluid, rows, gravity,
         out[i] = num / den if den > 0.0 else 0.0
 
 
-def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt, gravity):
+def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt, gravity, correction=False):
     """Right-hand side of every particle's row: (rho/dt) D_i(u*) for fluid rows,
     (rho/dt) n_i . (u*_i - u_wall,i) for wall rows, rho sum_f c_if g . (r_i - r_f) for
-    contact-line walls."""
+    contact-line walls. ``correction``: the rows of a correction phi to a pressure
+    that already holds the contact rows' hydrostatic term (an extra projection), where
+    those rows are homogeneous, phi_i = sum_f c_if phi_f."""
     div = geom.ops.divergence(u_star)
     wall_normal = np.einsum("ij,ij->i", normals, u_star - u_wall)
     rhs = (rho / dt) * np.where(kind == FLUID, div, wall_normal)
+    if correction:
+        return np.where(geom.contact, 0.0, rhs)
     if geom.contact.any():
         nb = geom.nb
         hydro = np.zeros(len(kind))

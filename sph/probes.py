@@ -5,7 +5,7 @@ Public API::
     from sph.probes import probe_values, ProbeState
 
     state = ProbeState(positions, velocity, pressure, kind, wall_id, free_surface,
-                       dx, h, divergence=None, kernel="quadratic")
+                       dx, h, divergence=None, kernel="quadratic", interior=None)
     values = probe_values(scene.probes, state)   # list of floats, SI units
 
 ``values[k]`` belongs to ``scene.probes[k]`` (see :class:`sph.scene.Probe` and the
@@ -53,8 +53,9 @@ Public API::
     field at a lattice-symmetric point with a full support; O(dx) off the
     lattice symmetry.  NaN if no particle lies within h.
 ``divergence``
-    Mean |div u| over the interior fluid particles (fluid, not free surface,
-    divergence finite).  NaN if ``state.divergence`` is
+    Mean |div u| over the interior fluid particles (:func:`divergence_classes`:
+    no wall or free-surface particle within h, divergence finite): ``state.interior``,
+    or found from the positions when that is None.  NaN if ``state.divergence`` is
     None or no particle qualifies.
 
 All probes are O(N) numpy masks (the height probe adds a local neighbour count
@@ -70,6 +71,7 @@ from typing import Any, Iterable
 import numpy as np
 
 from .kernel import W, kernel_code
+from .neighbours import count_in, find_neighbours
 from .particles import FLUID, WALL, WALL_IDS
 
 __all__ = [
@@ -124,6 +126,7 @@ class ProbeState:
     h: float
     divergence: np.ndarray | None = None
     kernel: str = "quadratic"
+    interior: np.ndarray | None = None  # the interior fluid of divergence_classes (None: found from positions)
     # derived once per state
     is_fluid: np.ndarray = field(init=False, repr=False, compare=False)
     fluid_positions: np.ndarray = field(init=False, repr=False, compare=False)  # front, height (np.take: 10x a[mask])
@@ -267,14 +270,34 @@ def _pressure(probe, s: ProbeState) -> float:
     return float(np.dot(w, s.pressure[sel]) / total)
 
 
+def divergence_classes(nb, kind, free_surface, divergence):
+    """The fluid particles each divergence measure averages over, as masks
+    (interior, near_wall, near_surface, all) (docs/outputs.md):
+
+    all:          fluid particles that are not free-surface particles (p = 0 there, and
+                  D(u) is not controlled), with a finite D(u);
+    near_wall:    of those, the ones with a wall particle within h (nb: the neighbour
+                  lists, dry walls taken out);
+    near_surface: of those, the ones with a free-surface particle and no wall particle
+                  within h;
+    interior:     the rest: neither a wall nor a free-surface particle within h."""
+    fluid = kind == FLUID
+    near_wall = count_in(nb.offsets, nb.indices, kind == WALL) > 0
+    near_surface = count_in(nb.offsets, nb.indices, free_surface & fluid) > 0
+    base = fluid & ~free_surface & np.isfinite(divergence)
+    return (base & ~near_wall & ~near_surface, base & near_wall, base & near_surface & ~near_wall, base)
+
+
 def _divergence(probe, s: ProbeState) -> float:
     if s.divergence is None:
         return float("nan")
-    div = s.divergence
-    sel = s.is_fluid & ~s.free_surface & np.isfinite(div)
-    if not sel.any():
+    interior = s.interior
+    if interior is None:
+        nb = find_neighbours(np.asarray(s.positions, dtype=np.float64), s.h)
+        interior = divergence_classes(nb, s.kind, s.free_surface, s.divergence)[0]
+    if not interior.any():
         return float("nan")
-    return float(np.abs(div[sel]).mean())
+    return float(np.abs(s.divergence[interior]).mean())
 
 
 #: Probe type -> function(probe, state) -> float.

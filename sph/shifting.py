@@ -89,17 +89,10 @@ def cap_shift(dr, dx):
     return dr
 
 
-def limit_to_walls(old, new, walls, margin):
-    """Positions ``new``, held at least ``margin`` from each wall line (or no closer
-    than ``old`` was). walls: (length, height, lid)."""
-    length, height, lid = walls
-    out = new.copy()
-    out[:, 0] = np.maximum(out[:, 0], np.minimum(old[:, 0], margin))
-    out[:, 0] = np.minimum(out[:, 0], np.maximum(old[:, 0], length - margin))
-    out[:, 1] = np.maximum(out[:, 1], np.minimum(old[:, 1], margin))
-    if lid:
-        out[:, 1] = np.minimum(out[:, 1], np.maximum(old[:, 1], height - margin))
-    return out
+def limit_to_walls(old, new, domain, margin):
+    """Positions ``new``, held at least ``margin`` from each wall of ``domain``
+    (sph.domain), or no closer than ``old`` was."""
+    return domain.hold(old, new, margin)
 
 
 @njit(cache=True, parallel=True)

@@ -31,17 +31,17 @@ from .output import (
     save_checkpoint,
     write_summary,
 )
-from .neighbours import count_in
-from .particles import FLUID, WALL, scene_particles
+from .particles import scene_particles
 from .physics import ViscousSolveError
 from .pressure import PressureSolveError
-from .probes import ProbeState, probe_values
+from .probes import ProbeState, divergence_classes, probe_values
 from .scene import SceneError, parse_scene
 from .stepping import IterationError, State, Stepper
 from .vectors import lengths
 
 DIAGNOSTICS = ("dt", "iterations", "gmres_iterations", "pressure_change",
-               "div_interior", "div_near_wall", "div_near_surface", "div_all", "threads", "step_seconds")
+               "div_interior", "div_near_wall", "div_near_surface", "div_all", "wall_pressure_max", "wall_viscous",
+               "weak_rows", "threads", "step_seconds")
 MAX_RETRIES = 4  # a step whose implicit loop or pressure solve fails, or whose new state fails
 # check_state (a particle shot out), is retried with dt/2, dt/4, ...
 SPEED_LIMIT_FACTOR = 10.0  # a speed above 10 sqrt(2 g H) (or 10 x the lid speed) is a blow-up
@@ -98,20 +98,28 @@ def output_times(scene):
 
 
 def divergence_breakdown(geom, kind, div):
-    """Mean |div u| over fluid particles: interior (no wall or free-surface
-    neighbour), near walls, near the free surface, and all (excluding the
-    free-surface particles themselves, where p = 0 and div is not controlled)."""
-    nb = geom.nb
-    near_wall = count_in(nb.offsets, nb.indices, (kind == WALL) & ~geom.free_surface) > 0
-    near_surface = count_in(nb.offsets, nb.indices, geom.free_surface & (kind == FLUID)) > 0
-    base = (kind == FLUID) & ~geom.free_surface & np.isfinite(div)
+    """(masks, means): the classes of sph.probes.divergence_classes at the step's
+    geometry, and mean |div u| over each (interior, near walls, near the free
+    surface, all); NaN for an empty class."""
+    masks = divergence_classes(geom.nb, kind, geom.free_surface, div)
     a = np.abs(div)
+    return masks, tuple(float(a[m].mean()) if m.any() else float("nan") for m in masks)
 
-    def mean(mask):
-        return float(a[mask].mean()) if mask.any() else float("nan")
 
-    return (mean(base & ~near_wall & ~near_surface), mean(base & near_wall),
-            mean(base & near_surface & ~near_wall), mean(base))
+def sensed_pressure(state, geom):
+    """The pressure the probes read: the solver's, but 0 where a contact-line wall
+    particle's is negative. Its row extrapolates the fluid's pressure hydrostatically,
+    which is negative on a wall particle above the water line; a sensor face there is
+    in air."""
+    p = state.pressure
+    below = geom.contact & (p < 0.0)
+    return np.where(below, 0.0, p) if below.any() else p
+
+
+def wall_pressure_max(stepper, state, geom):
+    """Largest |p| on the wet wall particles, in rho g H (0 without any)."""
+    wet = stepper.wall & ~geom.dry
+    return float(np.max(np.abs(state.pressure[wet]), initial=0.0)) / stepper.pressure_scale
 
 
 def frame_data(stepper, state, geom, div):
@@ -136,13 +144,11 @@ def check_state(stepper, state, speed_limit):
         i = int(np.argmax(speed))
         raise RunDiverged("speed above the limit", state.step, state.time, i,
                           f"{speed[i]:.3g} m/s > {speed_limit:.3g} m/s")
-    length, height, lid = stepper.walls
-    x, y = state.positions[:, 0], state.positions[:, 1]
-    out = (x < 0) | (x > length) | (y < 0) | ((y > height) if lid else False)
+    out = stepper.walls.outside(state.positions)
     if out.any():
         i = int(np.argmax(out))
-        raise RunDiverged("particle outside the tank", state.step, state.time, i,
-                          f"at ({x[i]:.4g}, {y[i]:.4g})")
+        x, y = state.positions[i]
+        raise RunDiverged("particle outside the tank", state.step, state.time, i, f"at ({x:.4g}, {y:.4g})")
 
 
 def blow_up_speed(scene):
@@ -357,7 +363,8 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             "steps": stats.steps, "wall_clock_s": stats.wall_clock,
             "iterations_mean": float(np.mean(its)) if its else 0.0,
             "iterations_max": int(np.max(its)) if its else 0,
-            "divergence_interior_mean": float(np.nanmean(stats.div_interior)) if stats.div_interior else None,
+            "divergence_interior_mean": (float(np.nanmean(stats.div_interior))
+                                         if np.isfinite(stats.div_interior).any() else None),
             "step_retries": stats.retries, "final_time": state.time, "end_time": scene.numerics.end_time, "status": status,
             "message": message, "threads": stepper.threads, "scene": scene_record,
             "model": [unit.as_dict() for unit in stepper.units],
@@ -396,7 +403,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             t_step = time.perf_counter()
             new, rep, dt, retries = step_with_retries(stepper, state, dt, geom, speed_limit, scene.numerics.min_dt)
             stats.retries += retries
-            breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
+            classes, breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
             state, geom = stepper.after_step(new, rep, dt)
             t_step = time.perf_counter() - t_step
             phase = "outputs"
@@ -405,13 +412,14 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             stats.steps += 1
             steps_this_call += 1
             stats.iterations.append(rep.iterations)
-            stats.div_interior.append(breakdown[3])
-            pstate = ProbeState(state.positions, state.velocity, state.pressure, stepper.kind,
+            stats.div_interior.append(breakdown[0])
+            pstate = ProbeState(state.positions, state.velocity, sensed_pressure(state, rep.geometry), stepper.kind,
                                 particles.wall_id, rep.geometry.free_surface, scene.numerics.dx,
-                                scene.numerics.h, rep.divergence, scene.numerics.kernel)
+                                scene.numerics.h, rep.divergence, scene.numerics.kernel, interior=classes[0])
             probes.add(state.time, probe_values(scene.probes, pstate))
             diags.add(state.time, [dt, rep.iterations, rep.gmres_iterations, rep.pressure_change, *breakdown,
-                                   stepper.thread_choice.last, t_step])
+                                   wall_pressure_max(stepper, state, rep.geometry), rep.wall_viscous,
+                                   int(rep.geometry.weak.sum()), stepper.thread_choice.last, t_step])
             stats.wall_clock = time.perf_counter() - wall0
             framed = False
             if next_out < len(times) and state.time >= times[next_out] - 1e-12 * max(1.0, end):

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .acceleration import AndersonMixer
+from .domain import TankDomain
 from .geometry import build_geometry, geometry_params
 from .memory import keep_freed_memory
 from .neighbours import VerletList
@@ -71,6 +72,7 @@ class StepReport:
     seconds: dict  # the loop's "geometry" and the rest of it ("pass": passes, mixing, tests); "closing": the
     # divergence, and for the explicit scheme the geometry at r^{n+1}
     acceleration: np.ndarray = None  # (u^{n+1} - u^n)/dt of the fluid (0 on the walls); implicit scheme only
+    wall_viscous: float = 0.0  # largest |n . nu L(u)| of a wall row over the passes, in g (0: not in the rows)
 
 
 def wall_velocity(particles, lid_velocity):
@@ -88,6 +90,7 @@ class _Classification:
     """The classification build_geometry keeps when given one (its ``frozen``)."""
     dry: np.ndarray
     contact: np.ndarray
+    weak: np.ndarray
     free_surface: np.ndarray
     surface_normal: np.ndarray
 
@@ -104,10 +107,11 @@ class Stepper:
         self.particles = particles
         n, ph, f = scene.numerics, scene.physics, scene.fluid
         self.params = geometry_params(scene)
-        # the contact-line reference of each wall particle: its fluid neighbours under
-        # still water, from the part of its support inside the tank
-        self.submerged = submerged_counts(particles.positions, particles.kind == WALL, scene.tank.length,
-                                          scene.tank.height, n.h, n.h_over_dx)
+        # the fluid's region (its walls' geometry) and the contact-line reference of each
+        # wall particle: its fluid neighbours under still water, from the part of its
+        # support inside that region
+        self.walls = TankDomain.of(scene.tank)
+        self.submerged = submerged_counts(particles.positions, particles.kind == WALL, self.walls, n.h, n.h_over_dx)
         self.kind = particles.kind
         self.fluid = particles.kind == FLUID
         # the fluid rows as indices: np.take(a, rows, axis=0) copies them 5-10x faster than
@@ -124,25 +128,25 @@ class Stepper:
         self.u_wall = wall_velocity(particles, scene.tank.lid_velocity)
         self.implicit = n.scheme == "implicit"
         self.pressure_scale = scene.pressure_scale
-        self.walls = (scene.tank.length, scene.tank.height, scene.tank.lid)
         self.margin = 0.5 * n.dx
-        g_abs = float(np.linalg.norm(self.g))
+        g_abs = self.g_abs = float(np.linalg.norm(self.g))
         self.startup_speed = np.sqrt(2.0 * g_abs * scene.startup_length) if g_abs > 0 else 0.0
         self.surface_distance = (scene.surface.distance * n.dx
                                  if scene.surface.condition == "extrapolated" else None)
         # the momentum terms the scene asks for, each one unit (sph.model)
-        self.terms, self.implicit_terms, self.viscosity = build_model(scene, particles, self.fluid)
+        self.terms, self.implicit_terms, self.viscosity = build_model(scene, particles, self.fluid, self.u_wall)
         self.units = describe(scene, self.terms + self.implicit_terms)
         self.freeze = True  # classification of the first pass kept over the iterations
         # wall rows: n . G(p) = rho n . (g + viscous terms), or rho g . n (the paper's form):
         # the viscous term at a moving lid's corners is singular and blew the cavity up
         self.wall_viscous_rhs = n.wall_condition == "momentum"
+        self._wall_viscous = 0.0  # the step's largest wall-row viscous term (StepReport.wall_viscous)
         # surface.free_surface = false (a closed tank full of fluid): one classification for
         # every geometry, nothing free-surface, contact-line or dry
         self.closed_classification = None
         if not scene.surface.free_surface:
             none = np.zeros(particles.n, dtype=bool)
-            self.closed_classification = _Classification(none, none, none, np.zeros((particles.n, 2)))
+            self.closed_classification = _Classification(none, none, none, none, np.zeros((particles.n, 2)))
         self._uniform_response = None  # Stepper._solve: (geometry, dt, response to a uniform source)
         # the pressure preconditioner kept over passes and steps (sph.pressure.solve_system; in checkpoints)
         self.preconditioner = {}
@@ -179,15 +183,22 @@ class Stepper:
         sc = self.scene
         ps = Pass(geom, u_k, p_k, dt)
         acc = np.zeros_like(u_k)
+        viscous = None
         for term in self.terms:  # the explicit momentum terms (sph.model)
-            acc += term.acceleration(ps)
+            a = term.acceleration(ps)
+            acc += a
+            if term is self.viscosity:
+                viscous = a
         u_star = u_n + dt * acc
         for term in self.implicit_terms:  # the backward-Euler viscous step (walls keep u_wall)
             u_star = term.predict(ps, u_star, self.u_wall)
         if self.implicit_terms and self.wall_viscous_rhs:  # wall rows: the viscous term at u*
             v = self.viscosity
-            u_star[self.wall] = (u_n + dt * (acc + viscous_acceleration(geom, v.coefficients(geom), u_star,
-                                                                         v.nu(u_k))))[self.wall]
+            coefficients, nu = v.terms(geom, u_k)
+            viscous = viscous_acceleration(geom, coefficients, u_star, nu)
+            u_star[self.wall] = (u_n + dt * (acc + viscous))[self.wall]
+        if viscous is not None and self.wall_viscous_rhs:
+            self._wall_viscous = max(self._wall_viscous, self._wall_row_viscous(geom, viscous))
         if not self.wall_viscous_rhs:
             u_star[self.wall] = self.u_wall[self.wall] + dt * self.g
         u_star[geom.dry] = self.u_wall[geom.dry]
@@ -203,7 +214,7 @@ class Stepper:
         # and there acts as a source and a sink; projecting u again with the same matrix
         # (preconditioner reused) takes most of it out.
         for _ in range(sc.numerics.projections - 1):
-            rhs = pressure_rhs(geom, self.kind, self.normals, u, self.u_wall, self.rho, dt, self.g)
+            rhs = pressure_rhs(geom, self.kind, self.normals, u, self.u_wall, self.rho, dt, self.g, correction=True)
             phi, more = self._solve(geom, rhs, None, dt, reuse)
             info.iterations += more.iterations
             grad_phi = geom.ops.gradient(phi)
@@ -220,6 +231,14 @@ class Stepper:
         if held is not None:
             r[held] = target[held]
         return p, u, r, info
+
+    def _wall_row_viscous(self, geom, viscous):
+        """Largest |n_i . nu L_i(u)| over the wall rows (wet, not contact-line) in g."""
+        rows = self.wall & ~geom.dry & ~geom.contact
+        if not rows.any() or self.g_abs == 0.0:
+            return 0.0
+        normal = np.einsum("ij,ij->i", self.normals[rows], viscous[rows])
+        return float(np.max(np.abs(normal))) / self.g_abs
 
     def _solve(self, geom, rhs, x0, dt, reuse):
         """The pressure for the right-hand side ``rhs``; in a closed tank full of fluid,
@@ -371,6 +390,7 @@ class Stepper:
         # the preconditioner of one pass serves the next passes and steps
         reuse = self.preconditioner
         new_step(reuse)
+        self._wall_viscous = 0.0
         mixer = (AndersonMixer(ANDERSON_DEPTH, relax.position)
                  if self.implicit and n.acceleration == "anderson" else None)
         t_loop = time.perf_counter()
@@ -421,7 +441,8 @@ class Stepper:
         # (explicit scheme) with the divergence (once a step)
         a = np.where(self.fluid[:, None], (u_k - u_n) / dt, 0.0) if self.implicit else None
         report = StepReport(dt, k, change, gmres, div, geom_new,
-                            {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0}, a)
+                            {"geometry": t_geom, "pass": t_loop - t_geom, "closing": time.perf_counter() - t0}, a,
+                            self._wall_viscous)
         self.thread_choice.record(threads, time.perf_counter() - t_step, k)
         return new, report
 

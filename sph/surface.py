@@ -99,10 +99,11 @@ def corner_fluid_count(h_over_dx):
     return int(np.sum((i + 0.5) ** 2 + (j + 0.5) ** 2 < h_over_dx**2))
 
 
-def submerged_counts(positions, is_wall, length, height, h, h_over_dx, resolution=16):
+def submerged_counts(positions, is_wall, domain, h, h_over_dx, resolution=16):
     """Per wall particle: the fluid neighbours it would have under still water,
     as the bed count (bed_fluid_count) scaled by the part of its support inside the
-    tank [0, length] x [0, height] relative to a bed particle's half disc; 0 for
+    fluid's region (``domain.contains``, sph.domain: an open tank has no top) relative
+    to a bed particle's half disc; 0 for
     fluid particles. A corner particle gets a quarter-disc's worth, a wall particle
     within h of a corner the part the other wall leaves. By area, not by lattice
     sites, so that a lattice that does not fit the tank does not raise it."""
@@ -113,7 +114,7 @@ def submerged_counts(positions, is_wall, length, height, h, h_over_dx, resolutio
     out = np.zeros(len(positions))
     for k in np.nonzero(is_wall)[0]:
         x, y = positions[k, 0] + h * px, positions[k, 1] + h * py
-        inside = disc & (x > 0) & (x < length) & (y > 0) & (y < height)
+        inside = disc & domain.contains(x, y)
         out[k] = bed_fluid_count(h_over_dx) * np.count_nonzero(inside) / half
     return out
 

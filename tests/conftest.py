@@ -9,3 +9,8 @@ import numba  # noqa: E402
 # milliseconds per parallel region on a shared, loaded machine. The parallel code
 # paths are exercised by tests/test_threads.py.
 numba.set_num_threads(1)
+
+import sph.pressure  # noqa: E402
+
+# every pressure system the tests assemble is checked for rows with a non-negative diagonal
+sph.pressure.CHECK_DIAGONALS = True

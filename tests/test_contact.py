@@ -1,13 +1,14 @@
 """The contact-line reference of the wall particles (sph.surface.submerged_counts)."""
 import numpy as np
 
+from sph.domain import TankDomain
 from sph.neighbours import count_in, find_neighbours
 from sph.particles import FLUID, WALL, build_particles
 from sph.surface import bed_fluid_count, corner_fluid_count, submerged_counts
 
 
-def reference(ps, L, H, dx, h_over_dx=2.5):
-    return submerged_counts(ps.positions, ps.kind == WALL, L, H, h_over_dx * dx, h_over_dx)
+def reference(ps, L, H, dx, h_over_dx=2.5, lid=True):
+    return submerged_counts(ps.positions, ps.kind == WALL, TankDomain(L, H, lid), h_over_dx * dx, h_over_dx)
 
 
 def test_reference_is_the_bed_count_on_a_straight_wall_and_a_quarter_of_it_in_a_corner():
@@ -42,3 +43,19 @@ def test_reference_is_close_to_the_neighbour_count_in_a_full_tank():
         corner = wall & (ps.normals[:, 0] != 0) & (ps.normals[:, 1] != 0)
         assert (ref[corner] < 0.6 * bed_fluid_count(h_over_dx)).all()
         assert corner_fluid_count(h_over_dx) <= ref[corner].min() + 1.5
+
+
+def test_an_open_tank_has_no_top_a_lid_cuts_the_support():
+    """The top particle of an open tank's side wall sees water above it too (a jet
+    rising past the wall): its reference is a straight wall's. Under a lid it is a
+    corner's."""
+    dx, L, H = 0.02, 1.0, 0.5
+    ps = build_particles(L, H, [((0.0, 0.5), (0.0, 0.3))], dx)
+    wall = ps.kind == WALL
+    x, y = ps.positions.T
+    top = wall & (x == 0) & (y == y[wall & (x == 0)].max())
+    assert top.sum() == 1 and abs(y[top][0] - H) < dx
+    open_ref = reference(ps, L, H, dx, lid=False)
+    np.testing.assert_allclose(open_ref[top], bed_fluid_count(2.5))
+    lid_ref = reference(ps, L, H, dx, lid=True)
+    assert lid_ref[top][0] < 0.75 * bed_fluid_count(2.5)

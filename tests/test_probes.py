@@ -372,10 +372,20 @@ def test_divergence_mean_over_interior_fluid(column):
     div[fl[1::7]] = np.nan  # excluded: undefined
     div[ps.wall] = -1e6  # excluded: walls
     st = state_of(ps, free_surface=surface, divergence=div)
-    interior = ps.fluid & ~surface & np.isfinite(div)
-    assert 0 < interior.sum() < ps.fluid.sum()
+    # interior: no wall and no free-surface particle within h (brute force over all pairs)
+    h = st.h
+    d = np.linalg.norm(ps.positions[:, None, :] - ps.positions[None, :, :], axis=2)
+    close = (d < h) & (d > 0)
+    near_wall = (close & ps.wall[None, :]).any(axis=1)
+    near_surface = (close & surface[None, :]).any(axis=1)
+    interior = ps.fluid & ~surface & np.isfinite(div) & ~near_wall & ~near_surface
+    assert 0 < interior.sum() < (ps.fluid & ~surface).sum()
     expected = np.abs(div[interior]).mean()
     assert probe_value(Probe("divergence", "d"), st) == pytest.approx(expected, rel=1e-14)
+    # the same with the classes given, as a run gives them
+    given = ProbeState(st.positions, st.velocity, st.pressure, st.kind, st.wall_id, st.free_surface, st.dx,
+                       st.h, div, interior=interior)
+    assert probe_value(Probe("divergence", "d"), given) == pytest.approx(expected, rel=1e-14)
 
 
 def test_divergence_nan_cases(column):

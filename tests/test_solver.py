@@ -168,6 +168,57 @@ def test_free_slip_walls_are_no_bed_friction():
     assert Stepper(cavity, scene_particles(cavity)).viscosity.sources is None
 
 
+def test_sps_sees_no_shear_at_a_free_slip_wall():
+    """A uniform flow along the bed has no velocity gradient in a free-slip scene, so
+    the SPS stress and its divergence vanish next to the bed too; with no-slip walls
+    the bed's zero velocity shears it there."""
+    out = {}
+    for walls in ("free-slip", "no-slip"):
+        scene = load_scene(CASES / "hydrostatic_tank.toml",
+                           overrides=["numerics.dx=0.05", f"physics.walls=\"{walls}\"", "physics.turbulence=\"sps\""])
+        ps = scene_particles(scene)
+        st = Stepper(scene, ps)
+        geom = st.geometry(ps.positions)
+        fluid = ps.kind == 0
+        u = np.zeros((ps.n, 2))
+        u[fluid] = (1.0, 0.0)
+        sps = [t for t in st.terms if t.unit.name == "sps turbulence"][0]
+        from sph.model import Pass
+        a = sps.acceleration(Pass(geom, u, None, 1e-3))
+        bed = fluid & (ps.positions[:, 1] < 0.15) & (ps.positions[:, 0] > 0.2) & (ps.positions[:, 0] < 0.8)
+        out[walls] = np.abs(a[bed]).max()
+    assert out["free-slip"] < 1e-9 and out["no-slip"] > 1e-3, out
+
+
+def test_artificial_viscosity_acts_between_fluid_particles_only():
+    """In a no-slip scene the walls drag with the physical viscosity alone: a uniform
+    flow along the bed feels nu0 L(u) next to the bed however large c_a is, and a
+    wall particle's own row takes nu0. Between fluid particles nu_eff = nu0 + c_a dx |u|."""
+    from sph.physics import viscous_acceleration, viscous_laplacian_coefficients
+
+    base = ["numerics.dx=0.05", "physics.walls=\"no-slip\"", "fluid.viscosity=1e-3"]
+    accelerations = {}
+    for c_a in (0.0, 0.5):
+        scene = load_scene(CASES / "hydrostatic_tank.toml", overrides=base + [f"physics.artificial_viscosity={c_a}"])
+        ps = scene_particles(scene)
+        st = Stepper(scene, ps)
+        geom = st.geometry(ps.positions)
+        fluid = ps.kind == 0
+        u = np.zeros((ps.n, 2))
+        u[fluid] = (1.0, 0.0)
+        coefficients, nu = st.viscosity.terms(geom, u)
+        accelerations[c_a] = viscous_acceleration(geom, coefficients, u, nu)
+        psi = viscous_laplacian_coefficients(geom, ps.volumes, None, ~fluid)
+        rows = np.repeat(np.arange(ps.n), geom.nb.counts())
+        product = coefficients * nu[rows]
+        both = fluid[rows] & fluid[geom.nb.indices]
+        expected = np.where(both, (1e-3 + c_a * scene.numerics.dx * 1.0) * psi, 1e-3 * psi)
+        np.testing.assert_allclose(product, expected, rtol=1e-12, atol=1e-300)
+    # a uniform flow: no fluid-fluid differences, so only the wall pairs act, with nu0 both times
+    np.testing.assert_allclose(accelerations[0.5], accelerations[0.0], rtol=1e-12, atol=1e-12)
+    assert np.abs(accelerations[0.0]).max() > 1e-3
+
+
 def test_the_neighbour_skin_changes_nothing_but_the_searches():
     """numerics.neighbour_skin only decides how often the candidates are searched:
     the states of the implicit loop, pass for pass, are bit for bit those of a search
@@ -215,7 +266,7 @@ def test_divergence_breakdown_classes_each_fluid_particle_by_its_neighbours():
         classes[key].append(abs(div[i]))
         classes["all"].append(abs(div[i]))
     assert all(len(v) > 10 for v in classes.values())  # the case has every class
-    got = divergence_breakdown(geom, ps.kind, div)
+    _, got = divergence_breakdown(geom, ps.kind, div)
     np.testing.assert_allclose(got, [np.mean(classes[k]) for k in ("interior", "wall", "surface", "all")], rtol=1e-12)
 
 
