@@ -440,6 +440,12 @@ def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
     assert min(abs(rise - V.first_rise(*r["P"])) for r in records) < 0.4
     wets = V.first_arrival(*model["H2"])
     assert min(abs(wets - V.first_arrival(*r["H2"])) for r in records) < 0.35
+    # the wall rows stay well posed through the impact: no pass whose wall row carries a
+    # viscous term above 0.1 g (the consistent Laplacian's near-singular B2 at a wall gave
+    # up to 9 g), and every assembled row's diagonal negative (checked in the assembly
+    # under the tests: a row that is not raises)
+    d = V.read_probes(tmp_path / "diagnostics.csv")
+    assert d["wall_viscous"].max() < 0.1
 
 
 def test_koshizuka_oka_column_front_leads_after_the_collapse(tmp_path):
