@@ -168,20 +168,27 @@ def test_free_slip_walls_are_no_bed_friction():
     assert Stepper(cavity, scene_particles(cavity)).viscosity.sources is None
 
 
+def uniform_flow_along_the_bed(overrides):
+    """The still tank at dx = 0.05 m with its fluid moving at 1 m/s along the bed:
+    (scene, particles, stepper, geometry, fluid mask, velocity)."""
+    scene = load_scene(CASES / "hydrostatic_tank.toml", overrides=["numerics.dx=0.05"] + overrides)
+    ps = scene_particles(scene)
+    st = Stepper(scene, ps)
+    geom = st.geometry(ps.positions)
+    fluid = ps.kind == 0
+    u = np.zeros((ps.n, 2))
+    u[fluid] = (1.0, 0.0)
+    return scene, ps, st, geom, fluid, u
+
+
 def test_sps_sees_no_shear_at_a_free_slip_wall():
     """A uniform flow along the bed has no velocity gradient in a free-slip scene, so
     the SPS stress and its divergence vanish next to the bed too; with no-slip walls
     the bed's zero velocity shears it there."""
     out = {}
     for walls in ("free-slip", "no-slip"):
-        scene = load_scene(CASES / "hydrostatic_tank.toml",
-                           overrides=["numerics.dx=0.05", f"physics.walls=\"{walls}\"", "physics.turbulence=\"sps\""])
-        ps = scene_particles(scene)
-        st = Stepper(scene, ps)
-        geom = st.geometry(ps.positions)
-        fluid = ps.kind == 0
-        u = np.zeros((ps.n, 2))
-        u[fluid] = (1.0, 0.0)
+        scene, ps, st, geom, fluid, u = uniform_flow_along_the_bed(
+            [f"physics.walls=\"{walls}\"", "physics.turbulence=\"sps\""])
         sps = [t for t in st.terms if t.unit.name == "sps turbulence"][0]
         from sph.model import Pass
         a = sps.acceleration(Pass(geom, u, None, 1e-3))
@@ -196,16 +203,10 @@ def test_artificial_viscosity_acts_between_fluid_particles_only():
     wall particle's own row takes nu0. Between fluid particles nu_eff = nu0 + c_a dx |u|."""
     from sph.physics import viscous_acceleration, viscous_laplacian_coefficients
 
-    base = ["numerics.dx=0.05", "physics.walls=\"no-slip\"", "fluid.viscosity=1e-3"]
+    base = ["physics.walls=\"no-slip\"", "fluid.viscosity=1e-3"]
     accelerations = {}
     for c_a in (0.0, 0.5):
-        scene = load_scene(CASES / "hydrostatic_tank.toml", overrides=base + [f"physics.artificial_viscosity={c_a}"])
-        ps = scene_particles(scene)
-        st = Stepper(scene, ps)
-        geom = st.geometry(ps.positions)
-        fluid = ps.kind == 0
-        u = np.zeros((ps.n, 2))
-        u[fluid] = (1.0, 0.0)
+        scene, ps, st, geom, fluid, u = uniform_flow_along_the_bed(base + [f"physics.artificial_viscosity={c_a}"])
         coefficients, nu = st.viscosity.terms(geom, u)
         accelerations[c_a] = viscous_acceleration(geom, coefficients, u, nu)
         psi = viscous_laplacian_coefficients(geom, ps.volumes, None, ~fluid)
