@@ -556,6 +556,31 @@ def _hydrostatic_differences(offsets, indices, r, e, w, is_fluid, rows, gravity,
         out[i] = num / den if den > 0.0 else 0.0
 
 
+@njit(cache=True, parallel=True)
+def _fluid_means(offsets, indices, w, is_fluid, rows, p, out):
+    n = offsets.shape[0] - 1
+    for i in prange(n):
+        if not rows[i]:
+            continue
+        num = 0.0
+        den = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            if is_fluid[indices[k]]:
+                num += w[k] * p[indices[k]]
+                den += w[k]
+        out[i] = num / den if den > 0.0 else np.nan
+
+
+def fluid_mean(geom, kind, p, rows):
+    """sum_f c_if p_f, c_if = W_if / sum_f W_if over the fluid neighbours f, on
+    ``rows`` (the contact-line rows' kernel mean); NaN elsewhere and where a row has no
+    fluid neighbour."""
+    out = np.full(len(kind), np.nan)
+    _fluid_means(geom.nb.offsets, geom.nb.indices, geom.w, kind == FLUID, np.ascontiguousarray(rows, dtype=np.bool_),
+                 np.ascontiguousarray(p, dtype=np.float64), out)
+    return out
+
+
 def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt, gravity, correction=False):
     """Right-hand side of every particle's row: (rho/dt) D_i(u*) for fluid rows,
     (rho/dt) n_i . (u*_i - u_wall,i) for wall rows, rho sum_f c_if g . (r_i - r_f) for

@@ -33,15 +33,15 @@ from .output import (
 )
 from .particles import scene_particles
 from .physics import ViscousSolveError
-from .pressure import PressureSolveError
+from .pressure import PressureSolveError, fluid_mean
 from .probes import ProbeState, divergence_classes, probe_values
 from .scene import SceneError, parse_scene
 from .stepping import IterationError, State, Stepper
 from .vectors import lengths
 
 DIAGNOSTICS = ("dt", "iterations", "gmres_iterations", "pressure_change",
-               "div_interior", "div_near_wall", "div_near_surface", "div_all", "wall_pressure_max", "wall_viscous",
-               "weak_rows", "threads", "step_seconds")
+               "div_interior", "div_near_wall", "div_near_surface", "div_all", "wall_pressure_max",
+               "wall_pressure_gap", "wall_viscous", "weak_rows", "threads", "step_seconds")
 MAX_RETRIES = 4  # a step whose implicit loop or pressure solve fails, or whose new state fails
 # check_state (a particle shot out), is retried with dt/2, dt/4, ...
 SPEED_LIMIT_FACTOR = 10.0  # a speed above 10 sqrt(2 g H) (or 10 x the lid speed) is a blow-up
@@ -120,6 +120,18 @@ def wall_pressure_max(stepper, state, geom):
     """Largest |p| on the wet wall particles, in rho g H (0 without any)."""
     wet = stepper.wall & ~geom.dry
     return float(np.max(np.abs(state.pressure[wet]), initial=0.0)) / stepper.pressure_scale
+
+
+def wall_pressure_gap(stepper, state, geom):
+    """Largest |p_i - sum_f c_if p_f| over the wet wall particles in rho g H: how far a
+    wall's pressure is from its fluid neighbours' kernel mean (the contact-line rows'
+    c_if), the step's pressure before its shift. A wall-row defect shows as a gap
+    well above the hydrostatic and dynamic difference across h."""
+    wet = stepper.wall & ~geom.dry
+    if not wet.any():
+        return 0.0
+    gap = np.abs(state.pressure - fluid_mean(geom, stepper.kind, state.pressure, wet))[wet]
+    return float(np.max(gap, where=np.isfinite(gap), initial=0.0)) / stepper.pressure_scale
 
 
 def frame_data(stepper, state, geom, div):
@@ -404,6 +416,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             new, rep, dt, retries = step_with_retries(stepper, state, dt, geom, speed_limit, scene.numerics.min_dt)
             stats.retries += retries
             classes, breakdown = divergence_breakdown(rep.geometry, stepper.kind, rep.divergence)
+            gap = wall_pressure_gap(stepper, new, rep.geometry)
             state, geom = stepper.after_step(new, rep, dt)
             t_step = time.perf_counter() - t_step
             phase = "outputs"
@@ -418,7 +431,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
                                 scene.numerics.h, rep.divergence, scene.numerics.kernel, interior=classes[0])
             probes.add(state.time, probe_values(scene.probes, pstate))
             diags.add(state.time, [dt, rep.iterations, rep.gmres_iterations, rep.pressure_change, *breakdown,
-                                   wall_pressure_max(stepper, state, rep.geometry), rep.wall_viscous,
+                                   wall_pressure_max(stepper, state, rep.geometry), gap, rep.wall_viscous,
                                    int(rep.geometry.weak.sum()), stepper.thread_choice.last, t_step])
             stats.wall_clock = time.perf_counter() - wall0
             framed = False

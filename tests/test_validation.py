@@ -446,6 +446,12 @@ def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
     # under the tests: a row that is not raises)
     d = V.read_probes(tmp_path / "diagnostics.csv")
     assert d["wall_viscous"].max() < 0.1
+    # and away from the impact every wall particle's pressure stays within 0.5 rho g H of
+    # its fluid neighbours' kernel mean (a wall row with a vanishing diagonal amplifies its
+    # right-hand side far past that)
+    Td = d["time"] * np.sqrt(scene.gravity_magnitude / V.ZHOU_H)
+    away = (Td < tip) | (Td > tip + 0.3)
+    assert d["wall_pressure_gap"][away].max() < 0.5
 
 
 def test_koshizuka_oka_column_front_leads_after_the_collapse(tmp_path):

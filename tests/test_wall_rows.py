@@ -182,3 +182,20 @@ def test_interior_divergence_is_below_the_near_wall_one_and_the_probe_reads_it(t
     assert (interior < near_wall).all()
     np.testing.assert_allclose([float(r["divergence"]) for r in probes], interior, rtol=1e-12)
     assert result["divergence_interior_mean"] == pytest.approx(np.mean(interior), rel=1e-12)
+
+
+def test_a_still_tank_walls_sit_within_the_hydrostatic_difference_of_their_fluid(tmp_path):
+    """diagnostics.csv's wall_pressure_gap in still water: every wet wall particle's
+    pressure lies within rho g h of its fluid neighbours' kernel mean (h the support
+    radius), the hydrostatic difference across a support."""
+    import csv
+
+    from sph.simulation import run
+
+    scene = load_scene(CASES / "hydrostatic_tank.toml")
+    result = run(scene, tmp_path, max_steps=20, quiet=True)
+    assert result["steps"] == 20
+    with open(tmp_path / "diagnostics.csv") as f:
+        gaps = np.array([float(r["wall_pressure_gap"]) for r in csv.DictReader(f)])
+    h_over_H = scene.numerics.h / scene.water_height
+    assert (gaps > 0.0).all() and (gaps < h_over_H).all(), (gaps.max(), h_over_H)
