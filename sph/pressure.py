@@ -541,8 +541,9 @@ def restore_reuse(state):
 
 
 @njit(cache=True, parallel=True)
-def _hydrostatic_differences(offsets, indices, r, e, w, is_fluid, rows, gravity, out):
-    """rho-free part of the contact rows' right-hand side: sum_f c_if g . (r_i - r_f)."""
+def _fluid_kernel_means(offsets, indices, w, is_fluid, rows, values, empty, out):
+    """out_i = sum_f W_if values_if / sum_f W_if over the fluid neighbours f (pairs k
+    of row i), on ``rows``; ``empty`` where a row has none."""
     n = offsets.shape[0] - 1
     for i in prange(n):
         if not rows[i]:
@@ -551,34 +552,34 @@ def _hydrostatic_differences(offsets, indices, r, e, w, is_fluid, rows, gravity,
         den = 0.0
         for k in range(offsets[i], offsets[i + 1]):
             if is_fluid[indices[k]]:
-                num += w[k] * r[k] * (gravity[0] * e[k, 0] + gravity[1] * e[k, 1])
+                num += w[k] * values[k]
                 den += w[k]
-        out[i] = num / den if den > 0.0 else 0.0
+        out[i] = num / den if den > 0.0 else empty
 
 
-@njit(cache=True, parallel=True)
-def _fluid_means(offsets, indices, w, is_fluid, rows, p, out):
-    n = offsets.shape[0] - 1
-    for i in prange(n):
-        if not rows[i]:
-            continue
-        num = 0.0
-        den = 0.0
-        for k in range(offsets[i], offsets[i + 1]):
-            if is_fluid[indices[k]]:
-                num += w[k] * p[indices[k]]
-                den += w[k]
-        out[i] = num / den if den > 0.0 else np.nan
+def fluid_kernel_mean(geom, kind, pair_values, rows, empty=np.nan):
+    """sum_f c_if v_if with c_if = W_if / sum_f W_if over the fluid neighbours f (the
+    contact-line rows' weights), of a per-pair quantity, on ``rows``; NaN elsewhere,
+    ``empty`` on a row without fluid neighbours."""
+    out = np.full(len(kind), np.nan)
+    _fluid_kernel_means(geom.nb.offsets, geom.nb.indices, geom.w, kind == FLUID,
+                        np.ascontiguousarray(rows, dtype=np.bool_),
+                        np.ascontiguousarray(pair_values, dtype=np.float64), float(empty), out)
+    return out
 
 
 def fluid_mean(geom, kind, p, rows):
-    """sum_f c_if p_f, c_if = W_if / sum_f W_if over the fluid neighbours f, on
-    ``rows`` (the contact-line rows' kernel mean); NaN elsewhere and where a row has no
-    fluid neighbour."""
-    out = np.full(len(kind), np.nan)
-    _fluid_means(geom.nb.offsets, geom.nb.indices, geom.w, kind == FLUID, np.ascontiguousarray(rows, dtype=np.bool_),
-                 np.ascontiguousarray(p, dtype=np.float64), out)
-    return out
+    """sum_f c_if p_f on ``rows`` (the contact-line rows' kernel mean of the fluid's
+    pressure); NaN elsewhere and where a row has no fluid neighbour."""
+    return fluid_kernel_mean(geom, kind, np.asarray(p, dtype=np.float64)[geom.nb.indices], rows)
+
+
+def hydrostatic_differences(geom, kind, gravity, rows):
+    """sum_f c_if g . (r_i - r_f), the rho-free part of the contact rows' right-hand
+    side, on ``rows`` (0 on a row without fluid neighbours)."""
+    nb = geom.nb
+    g_dot = nb.r * (nb.e @ np.asarray(gravity, dtype=np.float64))
+    return fluid_kernel_mean(geom, kind, g_dot, rows, empty=0.0)
 
 
 def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt, gravity, correction=False):
@@ -593,10 +594,7 @@ def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt, gravity, correcti
     if correction:
         return np.where(geom.contact, 0.0, rhs)
     if geom.contact.any():
-        nb = geom.nb
-        hydro = np.zeros(len(kind))
-        _hydrostatic_differences(nb.offsets, nb.indices, nb.r, nb.e, geom.w, kind == FLUID, geom.contact,
-                                 np.asarray(gravity, dtype=np.float64), hydro)
+        hydro = hydrostatic_differences(geom, kind, gravity, geom.contact)
         rhs = np.where(geom.contact, rho * hydro, rhs)
     return rhs
 
