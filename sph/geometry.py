@@ -4,7 +4,6 @@ neighbours, dry walls taken out, operator coefficients, free-surface flags.
 from dataclasses import dataclass, field
 
 import numpy as np
-
 from numba import njit, prange
 
 from .kernel import _kernel_arrays, kernel_code

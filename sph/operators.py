@@ -134,8 +134,9 @@ def build_operators(nb, volumes, scheme="consistent", weight="paper", kernel="qu
     g = np.empty((m, 2))
     psi = np.empty(m)
     if scheme == "standard":
-        _standard_coefficients(nb.indices, nb.r, nb.e, volumes, dw, g, psi)
+        _standard_gradient(nb.indices, nb.e, volumes, dw, g)
         everywhere = np.ones(n, dtype=np.bool_)
+        standard_laplacian_rows(nb, dw, volumes, everywhere, psi)
         return Operators(nb, g, psi, everywhere, everywhere)
     B1 = np.empty((n, 2, 2))
     B2 = np.empty((n, 2, 2))
@@ -150,12 +151,11 @@ def build_operators(nb, volumes, scheme="consistent", weight="paper", kernel="qu
 
 
 @njit(cache=True, parallel=True)
-def _standard_coefficients(indices, r, e, volumes, dw, g, psi):
+def _standard_gradient(indices, e, volumes, dw, g):
     for k in prange(indices.shape[0]):
         vw = volumes[indices[k]] * dw[k]
         g[k, 0] = vw * e[k, 0]
         g[k, 1] = vw * e[k, 1]
-        psi[k] = -2.0 * vw / r[k] if r[k] > 0.0 else 0.0
 
 
 @njit(cache=True, parallel=True)

@@ -541,9 +541,9 @@ def restore_reuse(state):
 
 
 @njit(cache=True, parallel=True)
-def _fluid_kernel_means(offsets, indices, w, is_fluid, rows, values, empty, out):
-    """out_i = sum_f W_if values_if / sum_f W_if over the fluid neighbours f (pairs k
-    of row i), on ``rows``; ``empty`` where a row has none."""
+def _fluid_kernel_means(offsets, indices, w, factor, is_fluid, rows, values, empty, out):
+    """out_i = sum_f W_if factor_if values_if / sum_f W_if over the fluid neighbours f
+    (pairs k of row i), on ``rows``; ``empty`` where a row has none."""
     n = offsets.shape[0] - 1
     for i in prange(n):
         if not rows[i]:
@@ -552,18 +552,18 @@ def _fluid_kernel_means(offsets, indices, w, is_fluid, rows, values, empty, out)
         den = 0.0
         for k in range(offsets[i], offsets[i + 1]):
             if is_fluid[indices[k]]:
-                num += w[k] * values[k]
+                num += w[k] * factor[k] * values[k]
                 den += w[k]
         out[i] = num / den if den > 0.0 else empty
 
 
-def fluid_kernel_mean(geom, kind, pair_values, rows, empty=np.nan):
-    """sum_f c_if v_if with c_if = W_if / sum_f W_if over the fluid neighbours f (the
-    contact-line rows' weights), of a per-pair quantity, on ``rows``; NaN elsewhere,
-    ``empty`` on a row without fluid neighbours."""
+def fluid_kernel_mean(geom, kind, factor, pair_values, rows, empty=np.nan):
+    """sum_f c_if factor_if v_if with c_if = W_if / sum_f W_if over the fluid
+    neighbours f (the contact-line rows' weights), of per-pair quantities, on ``rows``;
+    NaN elsewhere, ``empty`` on a row without fluid neighbours."""
     out = np.full(len(kind), np.nan)
-    _fluid_kernel_means(geom.nb.offsets, geom.nb.indices, geom.w, kind == FLUID,
-                        np.ascontiguousarray(rows, dtype=np.bool_),
+    _fluid_kernel_means(geom.nb.offsets, geom.nb.indices, geom.w, np.ascontiguousarray(factor, dtype=np.float64),
+                        kind == FLUID, np.ascontiguousarray(rows, dtype=np.bool_),
                         np.ascontiguousarray(pair_values, dtype=np.float64), float(empty), out)
     return out
 
@@ -571,15 +571,16 @@ def fluid_kernel_mean(geom, kind, pair_values, rows, empty=np.nan):
 def fluid_mean(geom, kind, p, rows):
     """sum_f c_if p_f on ``rows`` (the contact-line rows' kernel mean of the fluid's
     pressure); NaN elsewhere and where a row has no fluid neighbour."""
-    return fluid_kernel_mean(geom, kind, np.asarray(p, dtype=np.float64)[geom.nb.indices], rows)
+    nb = geom.nb
+    return fluid_kernel_mean(geom, kind, np.ones(nb.n_pairs), np.asarray(p, dtype=np.float64)[nb.indices], rows)
 
 
 def hydrostatic_differences(geom, kind, gravity, rows):
-    """sum_f c_if g . (r_i - r_f), the rho-free part of the contact rows' right-hand
-    side, on ``rows`` (0 on a row without fluid neighbours)."""
+    """sum_f c_if g . (r_i - r_f) = sum_f c_if r_if (g . e_if), the rho-free part of the
+    contact rows' right-hand side, on ``rows`` (0 on a row without fluid neighbours)."""
     nb = geom.nb
-    g_dot = nb.r * (nb.e @ np.asarray(gravity, dtype=np.float64))
-    return fluid_kernel_mean(geom, kind, g_dot, rows, empty=0.0)
+    g = np.asarray(gravity, dtype=np.float64)
+    return fluid_kernel_mean(geom, kind, nb.r, g[0] * nb.e[:, 0] + g[1] * nb.e[:, 1], rows, empty=0.0)
 
 
 def pressure_rhs(geom, kind, normals, u_star, u_wall, rho, dt, gravity, correction=False):
