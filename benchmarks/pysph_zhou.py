@@ -23,8 +23,8 @@ Both codes' depths H1, H2 are the case file's gauges, this solver's "depth" prob
 (sph.probes), evaluated on their particles; the wall pressure compared with the record
 is the case file's probe P1, 0.2 H above the bed on the right wall (PySPH: its first
 layer of wall particles, linear between the two around 0.12 m). The measures are
-sph.validation.zhou_errors, as in docs/validation.md, at both ends of the record's clock
-(the case file's clock_offset_s), and the time each front reaches
+the case file's [[validation]] comparisons (sph.validation.scene_errors), as in
+docs/validation.md, at both ends of the record's time offset, and the time each front reaches
 the gauges and the wall, from each code's last run; the wall-clocks are medians over
 --repeats alternating runs of each. Outputs under --out: one folder per code and results.json;
 the table goes to stdout, with the machine's speed line (benchmarks/timing.py).
@@ -146,36 +146,38 @@ def arrival(t, front, x):
 
 
 def measures(scene, t, H1, H2, P, front):
-    """The docs/validation.md measures of one code's series (SI), in t sqrt(g/H) and
-    rho g H, with the front's arrival at the gauges and the wall; P is the pressure at
-    the probe the scene's [validation] table compares with the record (P1, at 0.2 H).
-    The record at each end of the scene's clock (``clock_offset_s``): the gauges' RMS
-    and the record's values one per end."""
+    """The docs/validation.md measures of one code's series (SI): the scene's
+    [[validation]] comparisons of H1, H2 and the record probe (P, P1 at 0.2 H) in
+    t sqrt(g/H) and rho g H (sph.validation.scene_errors), with the front's arrival at
+    the gauges and the wall. The record at each end of its time offset: the gauges'
+    RMS and the record's values, one per end."""
     from sph import validation as V
 
-    v = scene.validation
-    probe = "P1" if "P1" in v else "P"
-    files = {k: v[k] for k in ("H1", "H2", probe)}
-    ends, _ = V.clock_offsets(v["clock_offset_s"])
-    model = V.zhou_model(t, H1, H2, P)
-    e = {t0: V.zhou_errors(model, V.zhou(t0, files)) for t0 in ends}
-    m = e[ends[0]]  # the model's own measures do not depend on the record's clock
+    probe = record_probe(scene)
+    e = V.scene_errors(scene, V.as_probes({"time": t, "H1": H1, "H2": H2, probe.name: P}))
+    (c,) = [c for c in scene.validation if c.probe == probe.name]
+    ends, _ = V.clock_offsets(c.clock)
+
+    def at_ends(key):
+        return [e[V.clock_key(key, t0)] if len(ends) > 1 else e[key] for t0 in ends]
+
+    p = c.name
     T = np.asarray(t) * np.sqrt(scene.gravity_magnitude / V.ZHOU_H)
-    probe_x = {p.name: p.x for p in scene.probes if p.name in ("H1", "H2")}
-    return {"H1_rms": [e[t0]["H1"]["rms"] for t0 in ends], "H2_rms": [e[t0]["H2"]["rms"] for t0 in ends],
-            "rise": m["rise"][0], "impact": m["impact"][0], "peak": m["peak"][0][1], "plateau": m["plateau"][0],
-            "second_peak_time": m["second_peak"][0][0],
+    probe_x = {pr.name: pr.x for pr in scene.probes if pr.name in ("H1", "H2")}
+    return {"H1_rms": at_ends("H1_rms"), "H2_rms": at_ends("H2_rms"),
+            "rise": e[f"{p}_rise"], "impact": e[f"{p}_impact"], "peak": e[f"{p}_peak"],
+            "plateau": e[f"{p}_plateau"], "second_peak_time": e[f"{p}_second_peak_time"],
             "front_H2": arrival(T, front, probe_x["H2"]), "front_H1": arrival(T, front, probe_x["H1"]),
             "front_wall": arrival(T, front, scene.tank.length - scene.numerics.dx), "clock_offset_s": list(ends),
-            "experiment": {"rise": [e[t0]["rise"][1] for t0 in ends], "impact": [e[t0]["impact"][1] for t0 in ends],
-                           "peak": [e[t0]["peak"][1][1] for t0 in ends],
-                           "plateau": [e[t0]["plateau"][1] for t0 in ends],
-                           "second_peak_time": [e[t0]["second_peak"][1][0] for t0 in ends]}}
+            "experiment": {k: at_ends(f"{p}_{k}_record") for k in
+                           ("rise", "impact", "peak", "plateau", "second_peak_time")}}
 
 
 def record_probe(scene):
-    """The scene's probe that [validation] compares with the pressure record."""
-    return next(pr for pr in scene.probes if pr.name == ("P1" if "P1" in scene.validation else "P"))
+    """The scene's probe that [[validation]] compares with the pressure record: the
+    first wall or point pressure probe compared with one data file."""
+    kinds = {pr.name: pr for pr in scene.probes if pr.type in ("pressure", "wall_pressure")}
+    return next(kinds[c.probe] for c in scene.validation if c.probe in kinds and len(c.data) == 1)
 
 
 def span(values):

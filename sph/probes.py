@@ -49,13 +49,15 @@ probe (its columns, sph.scene.probe_columns; see :class:`sph.scene.Probe` and th
     0 <= a < b <= wall length but not b - a >= dx, so a band narrower than the
     wall spacing can be empty.
 ``force``
-    The pressure force on the body ``probe.wall`` (a ``[[walls]]`` body), per metre
-    of span: (fx, fy) = -sum_k p_k A_k, the trapezoidal rule along each of its wetted
-    segments over the wall particles on it (:func:`surface_quadrature`), with A_k the
-    segment's normal into the fluid times the length the particle stands for; and the
-    moment about the body's centroid, mz = sum_k (r_k - c) x f_k. Three values, in
-    the columns NAME_fx (N/m), NAME_fy (N/m) and NAME_mz (N m/m). Exact for a
-    pressure linear along each segment.
+    The force of the fluid on the body ``probe.wall`` (a ``[[walls]]`` body), per
+    metre of span: (fx, fy) = sum_k (-p_k A_k + mu tau_k |A_k|), the trapezoidal rule
+    along each of its wetted segments over the wall particles on it
+    (:func:`surface_quadrature`), with A_k the segment's normal into the fluid times
+    the length the particle stands for, and tau_k the shear du/dn along the wall
+    (:func:`wall_shear`) where the walls are no-slip (mu = rho nu; 0 for free-slip
+    walls); and the moment about the body's centroid, mz = sum_k (r_k - c) x f_k.
+    Three values, in the columns NAME_fx (N/m), NAME_fy (N/m) and NAME_mz (N m/m).
+    Exact for a pressure linear along each segment and a shear flow.
 ``pressure``
     Pressure at the point (x, y) by Shepard interpolation over the fluid and
     wall particles within h: sum_j p_j W(r_j) / sum_j W(r_j) with the scene's
@@ -126,6 +128,7 @@ class BodyLayout:
     # its wetted surface, sum over k of A_k p_k = the integral of p n ds
     centroids: dict  # body name -> (x, y): a solid's centroid, a polyline's arc-length mean
     lengths: dict = field(default_factory=dict)  # closed body name -> its perimeter
+    viscosity: float = 0.0  # the dynamic viscosity (Pa s) of the walls' shear: 0 where they are free-slip
 
     @classmethod
     def of(cls, scene, particles):
@@ -138,8 +141,9 @@ class BodyLayout:
         domain = scene_domain(scene)
         surface = {w.name: surface_quadrature(w.points, w.closed, particles.positions, particles.kind == WALL,
                                               domain, particles.dx) for w in scene.walls}
+        mu = scene.fluid.density * scene.fluid.viscosity if scene.physics.walls == "no-slip" else 0.0
         return cls(ids, particles.arc, surface, {w.name: body_centroid(w.points, w.closed) for w in scene.walls},
-                   {w.name: w.length for w in scene.walls if w.closed})
+                   {w.name: w.length for w in scene.walls if w.closed}, mu)
 
 
 def surface_quadrature(points, closed, positions, is_wall, domain, dx):
@@ -339,10 +343,40 @@ def _body(probe, s: ProbeState):
     return (s.kind == WALL) & (s.wall_id == s.bodies.ids[wall]), wall
 
 
+def wall_shear(index, normals, s: ProbeState) -> np.ndarray:
+    """(M, 2) du/dn at the wall particles ``index`` (unit ``normals`` into the fluid),
+    its part along the wall: the kernel-weighted least-squares slope of u_j - u_w
+    against the distance d_j = (x_j - x_w) . n of the fluid particles within h on the
+    fluid's side, sum w_j d_j (u_j - u_w) / sum w_j d_j^2 with w_j = (1 - r_j/h)^2,
+    exact for a velocity that grows linearly from the wall's (a shear flow); 0 where no
+    fluid particle is in reach."""
+    from scipy.spatial import cKDTree
+
+    out = np.zeros((len(index), 2))
+    fluid = np.flatnonzero(s.is_fluid)
+    if fluid.size == 0 or len(index) == 0:
+        return out
+    tree = cKDTree(s.positions[fluid])
+    for k, (i, near) in enumerate(zip(index, tree.query_ball_point(s.positions[index], s.h))):
+        j = fluid[np.asarray(near, dtype=np.int64)]
+        r = s.positions[j] - s.positions[i]
+        d = r @ normals[k]
+        w = np.where(d > 0.0, (1.0 - np.minimum(np.hypot(*r.T) / s.h, 1.0)) ** 2, 0.0)
+        if not np.any(w * d * d > 0.0):
+            continue
+        g = (w * d) @ (s.velocity[j] - s.velocity[i]) / np.sum(w * d * d)
+        out[k] = g - (g @ normals[k]) * normals[k]
+    return out
+
+
 def _force(probe, s: ProbeState) -> tuple[float, float, float]:
     _, wall = _body(probe, s)
     index, area = s.bodies.surface[wall]
     f = -s.pressure[index, None] * area
+    if s.bodies.viscosity > 0.0 and len(index):
+        ds = np.hypot(*area.T)
+        normals = area / np.where(ds > 0.0, ds, 1.0)[:, None]
+        f = f + s.bodies.viscosity * wall_shear(index, normals, s) * ds[:, None]
     c = np.asarray(s.bodies.centroids[wall])
     r = s.positions[index] - c
     mz = float(np.sum(r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]))

@@ -137,19 +137,46 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # NAME_mz)
     range = [a, b]                      # "wall_pressure": 0 <= a < b <= wall length (m; along
                                         # a body, the arc length from its first point)
-    [validation]                        # optional: the experiment the probes are compared with
-    front = "martin_moyce_1952/front_square_column.csv"   # Martin & Moyce: probe name = data
-    residual_height = "..."             # file (.csv, relative to data/), both probes required
-    a = 0.057                           # column width (m), > 0
-    n2 = 1.0                            # height / width, > 0
-    H1 = "zhou_1999/depth_H1_x2.725m.csv"   # Zhou: H1, H2 and P1, each the data file of
-                                        # that probe (all three required); P in place of P1
-                                        # compares the pressure record with a probe named P.
-                                        # A "pressure" probe named P_point is compared with
-                                        # the frictionless references (sph.validation)
-    clock_offset_s = [3.37, 3.43]       # the gate's opening on the record's clock (s): one
-                                        # number >= 0, or a range [a, b] with 0 <= a <= b
-                                        # (the comparison at both ends, and the best over it)
+    [[validation]]                      # optional, any number: a probe against a data file
+    probe = "H1"                        # required: a probes.csv column of this scene ("front"
+                                        # probes are read at their cell's leading edge, x + dx/2)
+    data = "zhou_1999/depth_H1_x2.725m.csv"   # required: a .csv relative to data/ (two header
+                                        # lines, then t, value), or a table, or an array of
+                                        # tables (a band of references):
+                                        #   {file = "...", time_scale = 1.0, time_offset = 0.0,
+                                        #    value_scale = 1.0, sensor = 0.0}:
+                                        #   t [s] = time_scale * column 1 - time_offset, the value
+                                        #   = value_scale * column 2 in the probe's unit; time_offset
+                                        #   is one number >= 0 or a range [a, b], 0 <= a <= b (one
+                                        #   file only: each measure at both ends and at its best);
+                                        #   sensor: the data read through a box mean of that width
+    name = <probe>                      # the prefix of the measures' keys (letters, digits, _)
+    label = ""                          # what the data is, for the printed table
+    time_unit = 1.0                     # s: the measures' times are t / time_unit
+    value_unit = 1.0                    # the probe's unit: the measures' values are v / value_unit
+                                        # (a unit or scale: a number > 0 or an expression of H,
+                                        # g, rho, dx with + - * / ** sqrt(), e.g. "sqrt(H/g)")
+    sensor = 0.0                        # >= 0, in time units: the model read as a box-mean
+                                        # sensor of this resolution (every measure but noise)
+    measures = [{type = "rms", upto = 6.0}, {type = "arrival", level = 0.02, hold = 0.1}]
+                                        # required: the measures, each a table of these keys
+                                        # (sph.validation; the columns in docs/outputs.md):
+      type = "rms"                      # "rms" | "max_relative" | "lead" (at the data's points),
+                                        # "window_rms", "best_delay", "arrival", "mean", "peak",
+                                        # "noise"; against a band: arrival, mean, peak, noise
+      key = <type>                      # the columns NAME_KEY... (letters, digits, _)
+      upto = ...                        # rms, max_relative, lead, best_delay: up to this time
+      window = [a, b]                   # window_rms, mean, peak (required), a < b
+      step = 0.01                       # window_rms: the reading interval; best_delay: between
+                                        # the delays tried
+      delays = [a, b]                   # best_delay (required): the delays tried, a <= b
+      level = ...                       # arrival (required): the level it rises above
+      hold = 0.0                        # arrival: how long it stays above, >= 0
+      after = ...                       # arrival: from this time on
+      baseline = [a, b]                 # arrival: the level above the series' mean over [a, b]
+      from_level = ...                  # peak: the window from the series' own crossing of it
+      width = 0.2                       # noise: the box mean the raw model's noise is taken
+                                        # around, > 0
 
 Numbers: an integer is accepted where a float is expected; booleans and strings
 never are; NaN and infinities are rejected.  Integers must be integers.  A key whose
@@ -294,6 +321,10 @@ _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
                 "contact_fraction", "free_surface"),
     "output": ("interval", "checkpoint_steps", "checkpoint_seconds", "frames"),
     "probes[]": ("type", "name", "x", "y", "wall", "range"),
+    "validation[]": ("probe", "data", "measures", "name", "label", "time_unit", "value_unit", "sensor"),
+    "validation[].data[]": ("file", "time_scale", "time_offset", "value_scale", "sensor"),
+    "validation[].measures[]": ("type", "key", "upto", "window", "step", "delays", "level", "hold", "after",
+                                "baseline", "from_level", "width"),
 }
 
 
@@ -466,8 +497,7 @@ class Scene:
     output: Output = field(default_factory=Output)
     probes: tuple[Probe, ...] = ()
     walls: tuple[Wall, ...] = ()
-    # Free-form; compared but not hashed (a dict is not hashable).
-    validation: dict | None = field(default=None, hash=False)
+    validation: tuple["Comparison", ...] = ()
 
     @property
     def water_height(self) -> float:
@@ -779,7 +809,9 @@ def _parse(raw: Any) -> Scene:
         _check_closed_full(tank, water)
     output = _parse_output(top.table("output", "output"), numerics.end_time)
     probes = _parse_probes(top.raw("probes", []), tank, walls, numerics.h)
-    validation = _parse_validation(top.raw("validation", None, nullable=True))
+    names = {"H": max(w.top for w in water), "g": math.hypot(*fluid.gravity), "rho": fluid.density,
+             "dx": numerics.dx}
+    validation = _parse_validation(top.raw("validation", None, nullable=True), probes, names)
 
     return Scene(name=name, description=description, fluid=fluid, tank=tank,
                  water=water, numerics=numerics, physics=physics, surface=surface,
@@ -1202,70 +1234,275 @@ def _parse_probes(value: Any, tank: Tank | None, walls: tuple[Wall, ...], h: flo
     return tuple(probes)
 
 
-# [validation]: the experiment a scene's probes are compared with (sph.validation):
-# probe names mapped to data files (relative to the repository's data/ folder, or
-# $SPH_DATA) and the experiment's scales
-VALIDATION_KINDS = {
-    "Martin & Moyce": {"front": "file", "residual_height": "file", "a": "length", "n2": "ratio"},
-    "Zhou": {"H1": "file", "H2": "file", "P1": "file", "P": "file", "clock_offset_s": "clock"},
+# [[validation]]: comparisons of the scene's probes with data files (relative to the
+# repository's data/ folder, or $SPH_DATA), each with its scales and the measures wanted
+# (computed by sph.validation).  A measure type's options: (name, kind, default), kind
+# "number" (any), "positive", "interval" ([a, b], a < b) or "span" ([a, b], a <= b),
+# default _MISSING for a required option and None for an optional one.
+MEASURE_TYPES: dict[str, tuple[tuple[str, str, Any], ...]] = {
+    "rms": (("upto", "number", None),),
+    "max_relative": (("upto", "number", None),),
+    "window_rms": (("window", "interval", _MISSING), ("step", "positive", 0.01)),
+    "lead": (("upto", "number", None),),
+    "best_delay": (("upto", "number", None), ("delays", "span", _MISSING), ("step", "positive", 0.01)),
+    "arrival": (("level", "number", _MISSING), ("hold", "nonnegative", 0.0), ("after", "number", None),
+                ("baseline", "interval", None)),
+    "mean": (("window", "interval", _MISSING),),
+    "peak": (("window", "interval", _MISSING), ("from_level", "number", None)),
+    "noise": (("width", "positive", 0.2),),
 }
-# keys of which a comparison takes exactly one: the probe the pressure record is compared with
-VALIDATION_ONE_OF = {"Zhou": ("P1", "P")}
+#: the measure types that compare with a band of several data files (the others need one)
+BAND_MEASURES = ("arrival", "mean", "peak", "noise")
+#: the names a scale expression may use: the scene's water height H (m), |g| (m/s^2),
+#: the density rho (kg/m^3) and the particle spacing dx (m)
+SCALE_NAMES = ("H", "g", "rho", "dx")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DataSeries:
+    """A data file and how to read it: t = time_scale * (its first column) - time_offset
+    [s], the value = value_scale * (its second column) in the probe's SI unit; read
+    through a box-mean sensor of time resolution ``sensor`` (in the comparison's time
+    unit, 0: as it is)."""
+
+    file: str
+    time_scale: float | str = 1.0
+    time_offset: float | tuple[float, float] = 0.0
+    value_scale: float | str = 1.0
+    sensor: float = 0.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class Measure:
+    """One measure of a comparison (MEASURE_TYPES); the options that do not apply are None."""
+
+    type: str
+    key: str
+    upto: float | None = None
+    window: tuple[float, float] | None = None
+    step: float | None = None
+    delays: tuple[float, float] | None = None
+    level: float | None = None
+    hold: float | None = None
+    after: float | None = None
+    baseline: tuple[float, float] | None = None
+    from_level: float | None = None
+    width: float | None = None
+
+
+@dataclass(frozen=True, kw_only=True)
+class Comparison:
+    """A probes.csv column against one data file, or against the band of several."""
+
+    probe: str
+    data: tuple[DataSeries, ...]
+    measures: tuple[Measure, ...]
+    name: str = ""
+    label: str = ""
+    time_unit: float | str = 1.0
+    value_unit: float | str = 1.0
+    sensor: float = 0.0
+
+    @property
+    def clock(self) -> float | tuple[float, float]:
+        """The data's time offset (one number, or a range [a, b])."""
+        return self.data[0].time_offset if len(self.data) == 1 else 0.0
+
+
+def measure_outputs(m: Measure, band: bool = False) -> tuple[str, ...]:
+    """The suffixes of the keys a measure writes (NAME_SUFFIX; docs/outputs.md): its
+    value, and for the measures of an event or a level the record's value (one data
+    file) and the error; ``band``: against a band of several data files."""
+    k = m.key
+    if m.type == "best_delay":
+        return k, "delayed_max_relative"
+    if m.type == "arrival":
+        return (k, f"{k}_error") if band else (k, f"{k}_record", f"{k}_lead", f"{k}_error")
+    if m.type == "mean":
+        return (k, f"{k}_error") if band else (k, f"{k}_record", f"{k}_error")
+    if m.type == "peak":
+        if band:
+            return k, f"{k}_error", f"{k}_time", f"{k}_time_error"
+        return k, f"{k}_record", f"{k}_error", f"{k}_time", f"{k}_time_record", f"{k}_time_error"
+    return (k,)
 
 
 def data_folder() -> Path:
-    """Where [validation] data files are found: ``$SPH_DATA`` or the repository's data/."""
+    """Where [[validation]] data files are found: ``$SPH_DATA`` or the repository's data/."""
     env = os.environ.get("SPH_DATA")
     return Path(env) if env else Path(__file__).resolve().parents[1] / "data"
 
 
-def _parse_validation(value: Any) -> dict | None:
-    if value is None:
-        return None
-    if not isinstance(value, dict):
-        raise SceneError("validation", f"expected a table, got {_describe(value)}")
-    if not value:
-        return None
-    # the experiment most of the keys belong to
-    kinds = sorted(VALIDATION_KINDS, key=lambda name: -len(set(value) & set(VALIDATION_KINDS[name])))
-    if not set(value) & set(VALIDATION_KINDS[kinds[0]]):
-        allowed = "; ".join(f"{name}: {', '.join(keys)}" for name, keys in VALIDATION_KINDS.items())
-        raise SceneError(f"validation.{next(iter(value))}", f"the keys of one experiment are expected ({allowed})")
-    keys = VALIDATION_KINDS[kinds[0]]
-    one_of = VALIDATION_ONE_OF.get(kinds[0], ())
-    out = {}
-    for key in value:
-        if key not in keys:
-            raise SceneError(f"validation.{key}", f"unknown key for a {kinds[0]} comparison; allowed: "
-                                                  f"{', '.join(keys)}")
-    given = [key for key in one_of if key in value]
-    if len(given) > 1:
-        raise SceneError(f"validation.{given[1]}", f"not with validation.{given[0]}: a {kinds[0]} comparison "
-                                                   f"takes one of {', '.join(one_of)}")
-    for key, kind in sorted(keys.items(), key=lambda kv: kv[0] not in value):  # given keys first
-        full = f"validation.{key}"
-        if key not in value:
-            if key in one_of:
-                if given:
-                    continue
-                raise SceneError(full, f"required for a {kinds[0]} comparison: one of {', '.join(one_of)}")
-            required = [k for k in keys if k not in one_of] + ([" or ".join(one_of)] if one_of else [])
-            raise SceneError(full, f"required for a {kinds[0]} comparison (its keys: {', '.join(required)})")
-        if kind == "file":
-            path = _string(full, value[key])
-            if os.path.isabs(path) or ".." in Path(path).parts or not path.endswith(".csv"):
-                raise SceneError(full, f"must be a .csv file relative to the data folder, got {path!r}")
-            out[key] = path
-        elif kind == "clock":
-            out[key] = _clock(full, value[key])
+def scale_value(key: str, value: Any, names: Mapping[str, float]) -> float:
+    """A scale: a number > 0, or an arithmetic expression (+ - * / **, sqrt, numbers)
+    of SCALE_NAMES evaluated with ``names``; it must come out finite and > 0."""
+    if isinstance(value, str):
+        x = _expression(key, value, names)
+    else:
+        x = _number(key, value)
+    if not (math.isfinite(x) and x > 0.0):
+        raise SceneError(key, f"must be > 0, got {_fmt(x)}" + (f" from {value!r}" if isinstance(value, str) else ""))
+    return x
+
+
+def _expression(key: str, text: str, names: Mapping[str, float]) -> float:
+    import ast
+
+    allowed = f"numbers, {', '.join(SCALE_NAMES)}, + - * / ** and sqrt( )"
+    try:
+        tree = ast.parse(text, mode="eval")
+    except SyntaxError:
+        raise SceneError(key, f"{text!r} is not an expression of {allowed}") from None
+    ops = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
+           ast.Div: lambda a, b: a / b if b != 0.0 else math.inf, ast.Pow: lambda a, b: a ** b}
+
+    def value(node):
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) \
+                and not isinstance(node.value, bool):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id in SCALE_NAMES:
+            return float(names[node.id])
+        if isinstance(node, ast.BinOp) and type(node.op) in ops:
+            return ops[type(node.op)](value(node.left), value(node.right))
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+            x = value(node.operand)
+            return -x if isinstance(node.op, ast.USub) else x
+        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "sqrt"
+                and len(node.args) == 1 and not node.keywords):
+            x = value(node.args[0])
+            return math.sqrt(x) if x >= 0.0 else math.nan
+        raise SceneError(key, f"{text!r}: {ast.unparse(node)!r} is not allowed (allowed: {allowed})")
+
+    try:
+        return value(tree.body)
+    except SceneError:
+        raise
+    except (OverflowError, ValueError):
+        raise SceneError(key, f"{text!r} does not evaluate to a finite number") from None
+
+
+def scale_names(scene: "Scene") -> dict[str, float]:
+    """The values of SCALE_NAMES in ``scene``."""
+    return {"H": scene.water_height, "g": scene.gravity_magnitude, "rho": scene.fluid.density,
+            "dx": scene.numerics.dx}
+
+
+def _data_file(key: str, value: Any) -> str:
+    path = _string(key, value)
+    if os.path.isabs(path) or ".." in Path(path).parts or not path.endswith(".csv"):
+        raise SceneError(key, f"must be a .csv file relative to the data folder, got {path!r}")
+    return path
+
+
+def _parse_data(key: str, value: Any, names: Mapping[str, float]) -> tuple[DataSeries, ...]:
+    if isinstance(value, str):
+        return (DataSeries(file=_data_file(key, value)),)
+    if isinstance(value, dict):
+        value = [value]
+    if not isinstance(value, (list, tuple)) or not value:
+        raise SceneError(key, f"expected a data file (a string), a table {{file = ...}} or an array of "
+                              f"such tables, got {_describe(value)}")
+    out = []
+    for j, item in enumerate(value):
+        t = _Table(item, f"{key}[{j}]" if len(value) > 1 else key, "validation[].data[]")
+        scales = {}
+        for name in ("time_scale", "value_scale"):
+            raw = t.raw(name, 1.0)
+            scale_value(t.sub(name), raw, names)
+            scales[name] = raw if isinstance(raw, str) else float(raw)
+        out.append(DataSeries(file=_data_file(t.sub("file"), t.raw("file")),
+                              time_offset=_clock(t.sub("time_offset"), t.raw("time_offset", 0.0)),
+                              sensor=t.number("sensor", 0.0, lo=0.0), **scales))
+    if len(out) > 1:
+        ranged = [j for j, d in enumerate(out) if isinstance(d.time_offset, tuple)]
+        if ranged:
+            raise SceneError(f"{key}[{ranged[0]}].time_offset",
+                             "a range of offsets takes one data file, not a band of several")
+    return tuple(out)
+
+
+def _parse_measure(key: str, item: Any) -> Measure:
+    t = _Table(item, key, "validation[].measures[]")
+    mtype = t.choice("type", tuple(MEASURE_TYPES))
+    options = MEASURE_TYPES[mtype]
+    names = {name for name, _, _ in options}
+    for k in t.data:
+        if k not in ("type", "key") and k not in names:
+            raise SceneError(t.sub(k), f"not an option of a {mtype!r} measure; its options: "
+                                       f"{', '.join(sorted(names)) or 'none'}")
+    values = {}
+    for name, kind, default in options:
+        raw = t.raw(name, default)
+        if raw is None:
+            continue
+        if kind in ("interval", "span"):
+            a, b = _pair(t.sub(name), raw)
+            if not (a < b if kind == "interval" else a <= b):
+                raise SceneError(t.sub(name), f"expected [a, b] with a {'<' if kind == 'interval' else '<='} b, "
+                                              f"got [{_fmt(a)}, {_fmt(b)}]")
+            values[name] = (a, b)
         else:
-            x = _number(full, value[key])
-            out[key] = _check_range(full, x, 0.0, None, True, False)
-    return out
+            x = _number(t.sub(name), raw)
+            if kind == "positive":
+                x = _check_range(t.sub(name), x, 0.0, None, True)
+            elif kind == "nonnegative":
+                x = _check_range(t.sub(name), x, 0.0)
+            values[name] = x
+    mkey = t.string("key", mtype)
+    if not re.fullmatch(r"[A-Za-z0-9_]+", mkey):
+        raise SceneError(t.sub("key"), f"letters, digits and _ only, got {mkey!r}")
+    return Measure(type=mtype, key=mkey, **values)
+
+
+def _parse_validation(value: Any, probes: tuple["Probe", ...], names: Mapping[str, float]
+                      ) -> tuple[Comparison, ...]:
+    if value is None:
+        return ()
+    if isinstance(value, dict):
+        raise SceneError("validation", "expected an array of tables ([[validation]], one per probe and data "
+                                       "file: probe, data, measures), got a table")
+    if not isinstance(value, (list, tuple)):
+        raise SceneError("validation", f"expected an array of tables ([[validation]]), got {_describe(value)}")
+    columns = [c for p in probes for c in probe_columns(p)]
+    out, keys = [], {}
+    for i, item in enumerate(value):
+        t = _Table(item, f"validation[{i}]", "validation[]")
+        probe = t.string("probe")
+        if probe not in columns:
+            raise SceneError(t.sub("probe"), f"{probe!r} is not a probes.csv column of this scene; its columns: "
+                                             f"{', '.join(columns) or 'none (no [[probes]])'}")
+        name = t.string("name", probe)
+        if not re.fullmatch(r"[A-Za-z0-9_]+", name):
+            raise SceneError(t.sub("name"), f"letters, digits and _ only, got {name!r}")
+        units = {}
+        for unit in ("time_unit", "value_unit"):
+            raw = t.raw(unit, 1.0)
+            scale_value(t.sub(unit), raw, names)
+            units[unit] = raw if isinstance(raw, str) else float(raw)
+        data = _parse_data(t.sub("data"), t.raw("data"), names)
+        raw_measures = t.raw("measures")
+        if not isinstance(raw_measures, (list, tuple)) or not raw_measures:
+            raise SceneError(t.sub("measures"), f"expected a non-empty array of tables {{type = ...}} (types: "
+                                                f"{', '.join(MEASURE_TYPES)}), got {_describe(raw_measures)}")
+        measures = tuple(_parse_measure(f"{t.sub('measures')}[{j}]", m) for j, m in enumerate(raw_measures))
+        for j, m in enumerate(measures):
+            where = f"{t.sub('measures')}[{j}]"
+            if len(data) > 1 and m.type not in BAND_MEASURES:
+                raise SceneError(f"{where}.type", f"a {m.type!r} measure takes one data file; against a band of "
+                                                  f"{len(data)} the types are {', '.join(BAND_MEASURES)}")
+            for suffix in measure_outputs(m, len(data) > 1):
+                full = f"{name}_{suffix}"
+                if full in keys:
+                    raise SceneError(f"{where}.key", f"the measure {full!r} is already taken (by {keys[full]})")
+                keys[full] = where
+        out.append(Comparison(probe=probe, name=name, label=t.string("label", ""), data=data, measures=measures,
+                              sensor=t.number("sensor", 0.0, lo=0.0), **units))
+    return tuple(out)
 
 
 def _clock(key: str, value: Any) -> float | tuple[float, float]:
     """A clock offset: one number >= 0, or a range [a, b] with 0 <= a <= b."""
+
     allowed = "one number >= 0 or a range [a, b] with 0 <= a <= b"
     if not isinstance(value, (list, tuple)):
         if isinstance(value, bool) or not isinstance(value, (int, float)):

@@ -9,8 +9,8 @@ Outputs in the run folder:
 - diagnostics.csv: per step dt, iterations, GMRES iterations, last pressure
   change, mean |div u| at the new positions (the step's geometry: interior,
   near walls, near the free surface);
-- summary.json (with, for a scene with [validation], the comparison with its
-  experiment, which ``sph run`` also prints); checkpoint.npz.
+- summary.json (with, for a scene with [[validation]], the comparison with its
+  data files, which ``sph run`` also prints); checkpoint.npz.
 A run that blows up or is interrupted stops with a message naming the cause, the
 step, the time and the particle, writes a last frame, a checkpoint and the
 summary (status "diverged: ..." or "interrupted"), and keeps everything it wrote.
@@ -239,7 +239,7 @@ def _flat(d, prefix=""):
 # tested), or only what is written after the checkpoint's time (end time, output
 # schedule: checked against the frames already written, _check_resume)
 RESUME_NEUTRAL = ("numerics.threads", "numerics.neighbour_skin", "output.", "numerics.end_time",
-                  "description", "name", "validation.")
+                  "description", "name", "validation")
 
 
 def resume_differences(saved, scene):
@@ -308,8 +308,8 @@ def _interrupted(exc):
 
 
 def comparison(scene, out):
-    """The run's probes in ``out`` against the experiment of the scene's [validation]
-    table (:func:`sph.validation.scene_comparison`), for summary.json; a comparison that
+    """The run's probes in ``out`` against the scene's [[validation]] comparisons
+    (:func:`sph.validation.scene_comparison`), for summary.json; a comparison that
     cannot be made (a missing data file, a probe overridden away) is {"error": why},
     with one warning line on stderr: it never fails the run."""
     from .validation import read_probes, scene_comparison
@@ -317,7 +317,7 @@ def comparison(scene, out):
     try:
         c = scene_comparison(scene, read_probes(Path(out) / PROBES_NAME))
         if c is None:
-            raise ValueError("the probes that [validation] names are not all in the scene")
+            raise ValueError("the probes that [[validation]] names are not all in the scene")
         return c
     except Exception as exc:  # noqa: BLE001 - the run stands without its comparison
         why = f"{type(exc).__name__}: {exc}"
@@ -485,7 +485,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     if failure is not None:
         raise RunFailed(message) from failure
     c = result.get("validation")
-    if c and not quiet and "rows" in c:
+    if c and not quiet and "tables" in c:
         from .validation import format_comparison
 
         print("\n".join(f"{scene.name} {line}" if k == 0 else line for k, line in enumerate(format_comparison(c))))

@@ -10,10 +10,10 @@ made from the overrides (``numerics.dx=0.0057__numerics.scheme=explicit``).
 ``DIR/sweep.csv`` gets one row per run as it finishes: the run name, one column per
 grid key, status, wall_clock_s, steps, iterations_per_step, final_time, the error
 measures of a completed run and a message. Error columns: ``exp_*`` against the
-experiment the scene's [validation] table names (:func:`sph.validation.scene_errors`),
+data files of the scene's [[validation]] comparisons (:func:`sph.validation.scene_errors`),
 ``fem_*`` against the Stokes reference for a closed (lid-driven) tank
 (:func:`sph.femcheck.compare_steady`, a second SPH run to steady state).
-A scene whose [validation] clock is a range gets each clock-dependent measure at
+A comparison whose data's time offset is a range gets each offset-dependent measure at
 both ends (``exp_<measure>@<t0>``) and each such error also at its best over the range
 (``exp_<measure>``).
 ``DIR/pareto.png`` plots the first error measure (one without ``@``) against wall-clock

@@ -1,30 +1,27 @@
-"""Experimental data (the repository's data/ folder) and the error of a run's probes against it.
+"""Data files (the repository's data/ folder) and a run's probes against them.
 
-Scalings (data/README.md):
-- Martin & Moyce: column width a, height n^2 a. Front: T = n t sqrt(g/a), Z = x/a;
-  residual height at the back wall: tau = t sqrt(g/a), h / (n^2 a).
-  The model's front is the leading edge of its farthest particle's cell
-  (probe x + dx/2), so that Z = 1 at t = 0 as in the experiment.
-- Zhou et al.: the gate opens at t0 on the experiment's clock, one offset for all three
-  files, known only to the range ZHOU_T0_RANGE (data/README.md gives the reasons);
-  T = (t - t0) sqrt(g/H), h/H, p/(rho g H). The pressure record is compared with the
-  wall probe at 0.2 H (the literature's P1), the frictionless references
-  (ZHOU_REFERENCES) with the wall point at the sensor's centre, z = 0.16 m.
+The scene's [[validation]] comparisons (sph.scene.Comparison) are read by
+:func:`scene_comparison` and :func:`scene_errors`: each probe column in its time and value
+units, each data file scaled and offset to the same units, and the measures of
+sph.scene.MEASURE_TYPES (docs/outputs.md lists their keys). A front probe is read at the
+leading edge of its farthest particle's cell (x + dx/2), so that Martin & Moyce's
+Z = x/a is 1 at t = 0 as in the experiment.
+
+The functions and constants named ZHOU_* serve the documentation's studies of Zhou's
+record (data/README.md): its clock known to the range ZHOU_T0_RANGE, T = (t - t0)
+sqrt(g/H), h/H, p/(rho g H), and the frictionless references (ZHOU_REFERENCES) at the
+sensor's centre, z = 0.16 m.
 """
 
 import numpy as np
 
-from .scene import data_folder
+from .scene import data_folder, scale_names, scale_value
 
 ZHOU_T0_RANGE = (3.37, 3.43)  # s, the gate's opening on the experiment's clock
-ZHOU_T0_STEP = 0.005  # s between the clock offsets over which a range's best value is taken
 ZHOU_H = 0.6  # m
 ZHOU_FILES = {"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
               "P1": "zhou_1999/wall_pressure_z0.16m.csv"}
 ZHOU_GAUGES = ("H1", "H2")  # the depth gauges; the other record is the wall pressure
-MARTIN_MOYCE_UPTO = 3.0  # errors over the experimental points up to T = 3 and tau = 3
-MARTIN_MOYCE_DELAYS = np.round(np.arange(0.0, 0.3501, 0.01), 2)  # start delays tried, in T
-ZHOU_UPTO = 6.0  # depth errors over the points up to t sqrt(g/H) = 6
 ZHOU_PLATEAU = (3.5, 5.0)  # the wall pressure's plateau after the first peak, in t sqrt(g/H)
 ZHOU_SECOND_PEAK = (5.0, 7.0)  # where the reflected jet's plunge gives the second peak
 ZHOU_TIP = (2.2, 2.7)  # H1 just behind the surge tip, before the tongue reaches the wall
@@ -88,12 +85,6 @@ def martin_moyce(column):
     raise ValueError(f"column: {column!r} is not one of 'square', '2to1'")
 
 
-def martin_moyce_model(time, front, height, a, n2, dx, g=9.81):
-    """The model's (T, Z) and (tau, h/h0) in Martin & Moyce's variables."""
-    tau = time * np.sqrt(g / a)
-    return {"front": (np.sqrt(n2) * tau, (front + 0.5 * dx) / a), "height": (tau, height / (n2 * a))}
-
-
 def koshizuka_oka():
     """Koshizuka & Oka's measured front (T, Z) of the column L wide, 2L high: T = t sqrt(2g/L)."""
     return {"front": load("koshizuka_oka_1996/front.csv")}
@@ -118,7 +109,7 @@ def zhou(t0, files=ZHOU_FILES, H=ZHOU_H, rho=1000.0, g=9.81):
     return out
 
 
-def clock_offsets(offset, step=ZHOU_T0_STEP):
+def clock_offsets(offset, step=0.005):
     """(the ends, the offsets sampled every ``step`` from the first end to the last, both
     included) of a clock offset: one number, or a range [a, b] with a <= b."""
     if np.ndim(offset) == 0:
@@ -195,16 +186,6 @@ def first_rise(t, p, threshold=0.25):
     long before the surge arrives."""
     above = np.nonzero(p > threshold)[0]
     return float(t[above[0]]) if above.size else float("nan")
-
-
-def first_peak(t, p, threshold=0.25, window=1.0):
-    """(time, value) of the largest p within ``window`` after the first rise."""
-    t0 = first_rise(t, p, threshold)
-    if not np.isfinite(t0):
-        return float("nan"), float("nan")
-    sel = (t >= t0) & (t <= t0 + window)
-    i = np.argmax(p[sel])
-    return float(t[sel][i]), float(p[sel][i])
 
 
 def window_mean(t, p, window):
@@ -373,9 +354,9 @@ def zero_crossings(t, v):
     return t[i] - v[i] * (t[i + 1] - t[i]) / (v[i + 1] - v[i])
 
 
-def front_lead(model, experiment, upto=MARTIN_MOYCE_UPTO):
-    """The smallest relative lead (model - exp) / exp of the model's front over the
-    experimental points up to T = ``upto``: >= 0 when the model leads at every point."""
+def front_lead(model, experiment, upto=np.inf):
+    """The smallest relative lead (model - exp) / exp of a model's series over the
+    experimental points up to ``upto``: >= 0 when the model leads at every point."""
     tm, zm = model
     te, ze = experiment
     keep = (te >= tm[0]) & (te <= min(tm[-1], upto + 1e-12))
@@ -384,11 +365,11 @@ def front_lead(model, experiment, upto=MARTIN_MOYCE_UPTO):
     return float(np.min((np.interp(te[keep], tm, zm) - ze[keep]) / ze[keep]))
 
 
-def best_delay(model, experiment, upto=MARTIN_MOYCE_UPTO, delays=MARTIN_MOYCE_DELAYS):
+def best_delay(model, experiment, delays, upto=np.inf):
     """(dT, largest relative error) of the start delay in ``delays`` that brings the
-    model's front closest to every experimental point up to T = ``upto``: the model
-    read at T - dT. Instant-release models lead Martin & Moyce's fronts by 0.2-0.3 in
-    T, the time their gate took to lift."""
+    model's series closest to every experimental point up to ``upto``: the model read
+    at T - dT. Instant-release models lead Martin & Moyce's fronts by 0.2-0.3 in T, the
+    time their gate took to lift."""
     tm, zm = model
     best = (float("nan"), float("inf"))
     for d in delays:
@@ -396,44 +377,6 @@ def best_delay(model, experiment, upto=MARTIN_MOYCE_UPTO, delays=MARTIN_MOYCE_DE
         if e["n"] and e["max_relative"] < best[1]:
             best = (float(d), e["max_relative"])
     return best
-
-
-def martin_moyce_errors(model, experiment, upto=MARTIN_MOYCE_UPTO):
-    """:func:`compare` of the front and the residual height (both as from
-    :func:`martin_moyce_model` and :func:`martin_moyce`) up to T, tau = ``upto``;
-    the front's smallest lead (:func:`front_lead`) and its best start delay with the
-    error left (:func:`best_delay`)."""
-    return {"front": compare(model["front"], experiment["front"], upto=upto),
-            "height": compare(model["height"], experiment["height"], upto=upto),
-            "lead": front_lead(model["front"], experiment["front"], upto=upto),
-            "delay": best_delay(model["front"], experiment["front"], upto=upto)}
-
-
-def zhou_errors(model, experiment, upto=ZHOU_UPTO, window=ZHOU_SENSOR_WINDOW):
-    """Zhou's measures (as from :func:`zhou_model` and :func:`zhou`): :func:`compare`
-    of H1 and H2 up to T = ``upto`` and their RMS over ZHOU_BETWEEN
-    (:func:`window_rms`: "H1_between", "H2_between"); (model, experiment) pairs of
-    each gauge's first arrival (:func:`first_arrival`: "H1_arrival", "H2_arrival"),
-    the reflected bore's arrival at H1 (:func:`bore_arrival`: "H1_bore"), the wall
-    pressure's first rise time, first peak (time, value), mean over ZHOU_IMPACT
-    ("impact"), plateau mean and second peak (time, value), the model's pressure read
-    through a sensor of time resolution ``window`` (:func:`moving_average`); the raw
-    model pressure's noise."""
-    sensor = moving_average(*model["P"], window)
-    out = {"H1": compare(model["H1"], experiment["H1"], upto=upto),
-           "H2": compare(model["H2"], experiment["H2"], upto=upto),
-           "rise": (first_rise(*sensor), first_rise(*experiment["P"])),
-           "peak": (first_peak(*sensor), first_peak(*experiment["P"])),
-           "impact": (window_mean(*sensor, ZHOU_IMPACT), window_mean(*experiment["P"], ZHOU_IMPACT)),
-           "plateau": (window_mean(*sensor, ZHOU_PLATEAU), window_mean(*experiment["P"], ZHOU_PLATEAU)),
-           "second_peak": (window_peak(*sensor, ZHOU_SECOND_PEAK),
-                           window_peak(*experiment["P"], ZHOU_SECOND_PEAK)),
-           "noise": high_pass_rms(*model["P"]),
-           "H1_bore": (bore_arrival(*model["H1"]), bore_arrival(*experiment["H1"]))}
-    for gauge in ZHOU_GAUGES:
-        out[f"{gauge}_arrival"] = (first_arrival(*model[gauge]), first_arrival(*experiment[gauge]))
-        out[f"{gauge}_between"] = window_rms(model[gauge], experiment[gauge])
-    return out
 
 
 def tip_depth(T, h):
@@ -476,58 +419,12 @@ def read_probes(path):
     return np.atleast_1d(np.genfromtxt(path, delimiter=",", names=True))
 
 
-# Zhou's measures in scene_errors, {p} the pressure probe of the [validation] table, by
-# how they depend on the clock: "error" on it, smaller is better (a range of clock
-# offsets gives each end and the best over the range), "clock" on it (each end), "once"
-# not at all (the model's own, or a record's measure that moves with the clock).
-ZHOU_MEASURES = (
-    ("H1_rms", "error"), ("H2_rms", "error"), ("{p}_rise_error", "error"), ("{p}_peak_time_error", "error"),
-    ("{p}_peak_error", "once"), ("{p}_plateau_error", "error"), ("{p}_second_peak_time_error", "error"),
-    ("{p}_noise", "once"), ("{p}_impact_error", "error"),
-    ("{p}_rise", "once"), ("{p}_impact", "once"), ("{p}_plateau", "once"),
-    ("{p}_rise_record", "clock"), ("{p}_impact_record", "clock"), ("{p}_plateau_record", "clock"),
-    ("H1_between_rms", "error"), ("H2_between_rms", "error"),
-    ("H1_arrival", "once"), ("H2_arrival", "once"), ("H1_arrival_record", "clock"), ("H2_arrival_record", "clock"),
-    ("H1_arrival_lead", "clock"), ("H2_arrival_lead", "clock"),
-    ("H1_bore", "once"), ("H1_bore_record", "clock"), ("H1_bore_error", "error"),
-)
-ZHOU_POINT = "P_point"  # the probe at the sensor's centre that is held to the frictionless references
-ZHOU_POINT_MEASURES = ("onset", "impact", "plateau")
-
-
-def zhou_measures(e, p="P1"):
-    """The flat measures of ZHOU_MEASURES from :func:`zhou_errors` ``e`` at one clock
-    offset, ``p`` the pressure probe's name. Times in t sqrt(g/H), depths in H,
-    pressures in rho g H. Errors: the RMS of the depths up to ZHOU_UPTO and over
-    ZHOU_BETWEEN; |model - record| of the rise, peak and second-peak times and of the
-    bore's arrival; |model/record - 1| of the mean over ZHOU_IMPACT ("impact") and of
-    the plateau; |model - record| of the first peak's value. The model's rise, impact,
-    plateau, arrivals and bore, the record's (``_record``), and each gauge's lead,
-    record - model (positive where the model arrives first)."""
-    (rise_m, rise_e), ((tm, pm), (te, pe)) = e["rise"], e["peak"]
-    (impact_m, impact_e), (plat_m, plat_e) = e["impact"], e["plateau"]
-    ((t2m, _), (t2e, _)), (bore_m, bore_e) = e["second_peak"], e["H1_bore"]
-    out = {"H1_rms": e["H1"]["rms"], "H2_rms": e["H2"]["rms"], f"{p}_rise_error": abs(rise_m - rise_e),
-           f"{p}_peak_time_error": abs(tm - te), f"{p}_peak_error": abs(pm - pe),
-           f"{p}_plateau_error": abs(plat_m / plat_e - 1.0), f"{p}_second_peak_time_error": abs(t2m - t2e),
-           f"{p}_noise": e["noise"], f"{p}_impact_error": abs(impact_m / impact_e - 1.0),
-           f"{p}_rise": rise_m, f"{p}_impact": impact_m, f"{p}_plateau": plat_m,
-           f"{p}_rise_record": rise_e, f"{p}_impact_record": impact_e, f"{p}_plateau_record": plat_e,
-           "H1_bore": bore_m, "H1_bore_record": bore_e, "H1_bore_error": abs(bore_m - bore_e)}
-    for gauge in ZHOU_GAUGES:
-        arrival_m, arrival_e = e[f"{gauge}_arrival"]
-        out.update({f"{gauge}_between_rms": e[f"{gauge}_between"], f"{gauge}_arrival": arrival_m,
-                    f"{gauge}_arrival_record": arrival_e, f"{gauge}_arrival_lead": arrival_e - arrival_m})
-    return out
-
-
-def point_measures(T, p, references):
-    """P_point's :func:`sensor_measures` (onset, impact, plateau: ``P_point_<measure>``)
-    and each one's distance to the frictionless references' range (``references``, as
-    from :func:`reference_measures`; ``P_point_<measure>_error``, 0 inside it)."""
-    m = sensor_measures(T, p)
-    out = {f"{ZHOU_POINT}_{k}": m[k] for k in ZHOU_POINT_MEASURES}
-    out.update({f"{ZHOU_POINT}_{k}_error": range_distance(m[k], references[k]) for k in ZHOU_POINT_MEASURES})
+def as_probes(columns):
+    """A structured array like :func:`read_probes`'s from {name: 1-D array} (with "time")."""
+    names = list(columns)
+    out = np.empty(len(columns["time"]), dtype=[(n, float) for n in names])
+    for n in names:
+        out[n] = np.asarray(columns[n], dtype=float)
     return out
 
 
@@ -558,144 +455,252 @@ def over_the_clock(measures_at, kinds, ends, grid):
     return out
 
 
-# (label, model key, record key, error key) of the comparison's table; {p} is the pressure
-# probe. The error of an arrival is the model's lead, record - model.
-ZHOU_ROWS = (
-    ("H1 depth RMS, T <= 6 [H]", None, None, "H1_rms"),
-    ("H2 depth RMS, T <= 6 [H]", None, None, "H2_rms"),
-    ("H1 depth RMS, T in [3, 5] [H]", None, None, "H1_between_rms"),
-    ("H2 depth RMS, T in [3, 5] [H]", None, None, "H2_between_rms"),
-    ("H1 wets (h > 0.02 H), error: lead [T]", "H1_arrival", "H1_arrival_record", "H1_arrival_lead"),
-    ("H2 wets (h > 0.02 H), error: lead [T]", "H2_arrival", "H2_arrival_record", "H2_arrival_lead"),
-    ("H1 reflected bore arrives [T]", "H1_bore", "H1_bore_record", "H1_bore_error"),
-    ("{p} rise (p > 0.25 rho g H) [T]", "{p}_rise", "{p}_rise_record", "{p}_rise_error"),
-    ("{p} mean, T in [2.9, 3.4] [rho g H], relative", "{p}_impact", "{p}_impact_record", "{p}_impact_error"),
-    ("{p} plateau, T in [3.5, 5] [rho g H], relative", "{p}_plateau", "{p}_plateau_record", "{p}_plateau_error"),
-    ("{p} first peak [rho g H]", None, None, "{p}_peak_error"),
-    ("{p} first-peak time [T]", None, None, "{p}_peak_time_error"),
-    ("{p} second-peak time [T]", None, None, "{p}_second_peak_time_error"),
-    ("{p} noise [rho g H]", "{p}_noise", None, None),
-)
-ZHOU_POINT_ROWS = (  # (label, measure): against the frictionless references' range
-    ("P_point onset (p > 0.1 rho g H) [T]", "onset"),
-    ("P_point mean, T in [2.9, 3.4] [rho g H]", "impact"),
-    ("P_point plateau, T in [3.5, 5] [rho g H]", "plateau"),
-)
-ZHOU_LEGEND = ("error: |model - record|, |model/record - 1| where relative; a gauge's lead: record - model "
-               "(> 0: the model wets first); P_point: the distance to the frictionless references' range")
-MARTIN_MOYCE_LEGEND = ("the front and the height against the measured points up to T = 3 "
-                       "(sph.validation.martin_moyce_errors)")
-MARTIN_MOYCE_ROWS = (  # (label, error key)
-    ("front, largest relative error", "front_max_relative"), ("front RMS [a]", "front_rms"),
-    ("front, smallest lead (relative)", "front_lead"), ("front, best start delay [T]", "front_delay"),
-    ("front after the delay, largest relative error", "front_delayed_max_relative"),
-    ("residual height, largest relative error", "height_max_relative"), ("residual height RMS", "height_rms"),
-)
-
-
 def _row(label, model=None, record=None, error=None, best=None, references=None):
     return {"measure": label, "model": model, "record": record, "error": error, "best": best,
             "references": references}
 
 
-def zhou_rows(errors, p, ends, references=None):
-    """The comparison table's rows (ZHOU_ROWS, then ZHOU_POINT_ROWS where ``references``
-    are given) from the flat ``errors`` of :func:`over_the_clock`: each {"measure",
-    "model", "record" and "error" (one value per end of the clock, or None), "best"
-    (the smallest error over a range, or None), "references" ((smallest, largest), or
-    None)}."""
-    kinds = {key.format(p=p): kind for key, kind in ZHOU_MEASURES}
+# --------------------------------------------------------------------------- #
+# The scene's [[validation]] comparisons (sph.scene.Comparison)
+# --------------------------------------------------------------------------- #
+
+CLOCK_STEP = 0.005  # s between the time offsets over which a range's best error is taken
+COMPARISON_LEGEND = ("error: |model - record| (relative: |model/record - 1|, where the row says so); "
+                     "best: the smallest over the range of time offsets; against a band of references: "
+                     "the distance to the band")
+
+
+def _unit(value, names):
+    return scale_value("", value, names)
+
+
+def model_series(scene, c, probes):
+    """(T, v) of the probe column ``c.probe`` in the comparison's units: t / time_unit
+    and v / value_unit; a front probe at its cell's leading edge, x + dx/2."""
+    names = scale_names(scene)
+    v = np.asarray(probes[c.probe], dtype=float)
+    if any(p.type == "front" and p.name == c.probe for p in scene.probes):
+        v = v + 0.5 * scene.numerics.dx
+    return (np.asarray(probes["time"], dtype=float) / _unit(c.time_unit, names),
+            v / _unit(c.value_unit, names))
+
+
+def data_series(scene, c, d, offset):
+    """(T, v) of the data file ``d`` in the comparison's units, its time offset
+    ``offset`` [s]: t = time_scale * column 1 - offset, in time order (samples at one
+    time keep their order in the file), read through its sensor where it has one."""
+    names = scale_names(scene)
+    t, y = _time_ordered(*load(d.file))
+    T = (t * _unit(d.time_scale, names) - offset) / _unit(c.time_unit, names)
+    v = y * _unit(d.value_scale, names) / _unit(c.value_unit, names)
+    return moving_average(T, v, d.sensor) if d.sensor > 0.0 else (T, v)
+
+
+def _event(m, series):
+    """The time of an "arrival" measure's event in ``series`` (:func:`held_crossing`
+    of ``level``, above the series' own mean over ``baseline`` where given)."""
+    level = m.level
+    if m.baseline is not None:
+        base = covered_mean(*series, m.baseline)
+        if not np.isfinite(base):
+            return float("nan")
+        level = base + level
+    return held_crossing(*series, level, after=-np.inf if m.after is None else m.after, hold=m.hold)
+
+
+def _peak(m, series):
+    """(time, value) of a "peak" measure: the largest value over ``window``, measured
+    from the series' own crossing of ``from_level`` where given."""
+    a, b = m.window
+    if m.from_level is not None:
+        t0 = held_crossing(*series, m.from_level)
+        if not np.isfinite(t0):
+            return float("nan"), float("nan")
+        a, b = t0 + a, t0 + b
+    return window_peak(*series, (a, b))
+
+
+def _level(m, series):
+    """A "mean" measure: the mean of the samples over ``window`` (:func:`window_mean`)."""
+    return window_mean(*_finite(*series), m.window)
+
+
+def _at_points(m, model, record):
+    """The measures read at the record's points: rms, max_relative, lead, best_delay."""
+    if m.type in ("rms", "max_relative"):
+        return {m.key: compare(model, record, upto=m.upto)[m.type]}
+    if m.type == "lead":
+        return {m.key: front_lead(model, record, upto=np.inf if m.upto is None else m.upto)}
+    if m.type == "window_rms":
+        return {m.key: window_rms(model, record, window=m.window, step=m.step)}
+    delays = m.delays[0] + m.step * np.arange(int(np.floor((m.delays[1] - m.delays[0]) / m.step + 1e-9)) + 1)
+    d, err = best_delay(model, record, np.round(delays, 12), upto=np.inf if m.upto is None else m.upto)
+    return {m.key: d, "delayed_max_relative": err}
+
+
+def measure_values(m, model, sensor, records):
+    """{suffix: (value, kind)} of one measure (sph.scene.measure_outputs): ``model`` the
+    raw model series, ``sensor`` the model as its sensor reads it, ``records`` the data
+    series (one, or a band). Kind: "once" the model's own, "clock" a record's or a lead
+    (each end of an offset range), "error" (each end and the best over the range)."""
+    if m.type == "noise":
+        return {m.key: (high_pass_rms(*model, width=m.width), "once")}
+    if m.type in ("rms", "max_relative", "lead", "window_rms", "best_delay"):
+        kinds = {"lead": "clock", "best_delay": "clock"}
+        return {k: (v, kinds.get(m.type, "error")) for k, v in _at_points(m, sensor, records[0]).items()}
+    if m.type == "peak":
+        pairs = [("", 1, False), ("_time", 0, False)]
+        values = [_peak(m, s) for s in (sensor, *records)]
+    elif m.type == "mean":
+        pairs = [("", None, True)]
+        values = [_level(m, s) for s in (sensor, *records)]
+    else:
+        pairs = [("", None, False)]
+        values = [_event(m, s) for s in (sensor, *records)]
+    out = {}
+    for suffix, index, relative in pairs:
+        mine, *theirs = (v if index is None else v[index] for v in values)
+        key = f"{m.key}{suffix}"
+        out[key] = (mine, "once")
+        if len(theirs) > 1:
+            out[f"{key}_error"] = (range_distance(mine, theirs), "once")
+            out[f"{key}_references"] = ((float(min(theirs)), float(max(theirs))), "band")
+            continue
+        record = theirs[0]
+        out[f"{key}_record"] = (record, "clock")
+        if m.type == "arrival":
+            out[f"{key}_lead"] = (record - mine, "clock")
+        error = abs(mine / record - 1.0) if relative else abs(mine - record)
+        out[f"{key}_error"] = (error, "error")
+    return out
+
+
+def _comparison_values(scene, c, probes):
+    """{t0: {key: (value, kind)}} of a comparison's measures at each offset t0 of its
+    clock (the ends and the grid of a range), and the (ends, grid)."""
+    model = model_series(scene, c, probes)
+    sensor = moving_average(*model, c.sensor) if c.sensor > 0.0 else model
+    if len(c.data) > 1:
+        records = [data_series(scene, c, d, d.time_offset) for d in c.data]
+        values = {}
+        for m in c.measures:
+            values.update({f"{c.name}_{k}": v for k, v in measure_values(m, model, sensor, records).items()})
+        return {0.0: values}, (0.0,), (0.0,)
+    ends, grid = clock_offsets(c.data[0].time_offset, step=CLOCK_STEP)
+    at = {}
+    for t0 in dict.fromkeys((*ends, *grid)):
+        record = [data_series(scene, c, c.data[0], t0)]
+        at[t0] = {}
+        for m in c.measures:
+            at[t0].update({f"{c.name}_{k}": v for k, v in measure_values(m, model, sensor, record).items()})
+    return at, ends, grid
+
+
+def _unit_label(value, seconds=False):
+    if isinstance(value, str):
+        return f" [{value}]"
+    if value == 1.0:
+        return " [s]" if seconds else ""
+    return f" [{value:g} s]" if seconds else f" [{value:g}]"
+
+
+def _measure_label(c, m):
+    """The rows' labels of one measure: [(label, the key of the row's value)]."""
+    t, v = _unit_label(c.time_unit, True), _unit_label(c.value_unit)
+    upto = "" if m.upto is None else f" up to {m.upto:g}"
+    window = "" if m.window is None else f"[{m.window[0]:g}, {m.window[1]:g}]"
+    n, k = c.name, m.key
+    if m.type == "rms":
+        return [(f"{n} RMS{upto}{v}", k)]
+    if m.type == "max_relative":
+        return [(f"{n} largest relative error{upto}", k)]
+    if m.type == "lead":
+        return [(f"{n} smallest relative lead{upto}", k)]
+    if m.type == "window_rms":
+        return [(f"{n} RMS over {window}{v}", k)]
+    if m.type == "best_delay":
+        return [(f"{n} best start delay{upto}{t}", k), (f"{n} after the delay, largest relative error",
+                                                        "delayed_max_relative")]
+    if m.type == "noise":
+        return [(f"{n} noise (width {m.width:g}){v}", k)]
+    if m.type == "mean":
+        return [(f"{n} {k}: mean over {window}{v}" + ("" if len(c.data) > 1 else ", relative"), k)]
+    if m.type == "peak":
+        start = "" if m.from_level is None else f" after > {m.from_level:g}"
+        return [(f"{n} {k}: largest over {window}{start}{v}", k), (f"{n} {k} time{t}", f"{k}_time")]
+    held = "" if not m.hold else f", held {m.hold:g}"
+    over = "" if m.baseline is None else f" over its mean on [{m.baseline[0]:g}, {m.baseline[1]:g}]"
+    after = "" if m.after is None else f" after {m.after:g}"
+    return [(f"{n} {k}: > {m.level:g}{over}{held}{after}{t}", k)]
+
+
+def _comparison_rows(c, at, ends, errors):
     ranged = len(ends) > 1
-
-    def at_ends(key):
-        if key is None:
-            return None
-        if kinds[key] == "once" or not ranged:
-            return [errors[key]] * len(ends)
-        return [errors[clock_key(key, t0)] for t0 in ends]
-
+    band = len(c.data) > 1
     rows = []
-    for label, model, record, error in ZHOU_ROWS:
-        model, record, error = (k.format(p=p) if k else None for k in (model, record, error))
-        best = errors[error] if ranged and error and kinds[error] == "error" else None
-        rows.append(_row(label.format(p=p), errors[model] if model else None, at_ends(record), at_ends(error), best))
-    if references is not None:
-        for label, k in ZHOU_POINT_ROWS:
-            rows.append(_row(label, errors[f"{ZHOU_POINT}_{k}"], error=[errors[f"{ZHOU_POINT}_{k}_error"]] * len(ends),
-                             references=list(references[k])))
+    for m in c.measures:
+        for label, suffix in _measure_label(c, m):
+            key = f"{c.name}_{suffix}"
+            kind = at[ends[0]][key][1]
+            if m.type == "noise":
+                rows.append(_row(label, model=errors[key]))
+                continue
+            if f"{key}_error" not in at[ends[0]]:  # a measure read at the record's points
+                rows.append(_row(label, error=[at[t0][key][0] for t0 in ends],
+                                 best=errors[key] if ranged and kind == "error" else None))
+                continue
+            error = [at[t0][f"{key}_error"][0] for t0 in ends]
+            if band:
+                rows.append(_row(label, errors[key], error=error, references=list(at[ends[0]][f"{key}_references"][0])))
+                continue
+            records = [at[t0][f"{key}_record"][0] for t0 in ends]
+            rows.append(_row(label, errors[key], records, error, best=errors[f"{key}_error"] if ranged else None))
     return rows
 
 
 def scene_comparison(scene, probes):
-    """A run's probes (:func:`read_probes`) against the experiment the scene's
-    [validation] table names: {"experiment", "clock_offset_s" (the ends of the
-    clock's range, or its one value, in a list; None where there is no clock),
-    "errors" (:func:`scene_errors`), "rows" (the table :func:`format_comparison`
-    prints: :func:`zhou_rows`), "legend" (what its errors are)}. None when the table
-    names no experiment or the probes it names are not in ``probes``. Raises
+    """A run's probes (:func:`read_probes`) against the scene's [[validation]]
+    comparisons: {"errors": the flat measures (:func:`scene_errors`), "tables": one per
+    run of consecutive comparisons with the same label and time offsets, each
+    {"title", "clock_offset_s" (the ends of the offset range, or its one value, in a
+    list), "rows"}, "legend"}. Each row {"measure", "model", "record" and "error" (one
+    value per end of the clock, or None), "best" (the smallest error over a range, or
+    None), "references" ((smallest, largest) of a band, or None)}. A comparison whose
+    probe is not in ``probes`` is left out; None when none is left. Raises
     FileNotFoundError when a data file is missing."""
-    v = scene.validation or {}
-    g = scene.gravity_magnitude
-    missing = [k for k in ("front", "residual_height", "H1", "H2", "P", "P1") if k in v and k not in probes.dtype.names]
-    if missing:  # a scene whose probes were overridden away: nothing to compare
+    present = [c for c in scene.validation if c.probe in probes.dtype.names]
+    if not present:
         return None
-    if all(k in v for k in ("a", "n2", "front", "residual_height")):
-        experiment = {"front": load(v["front"]), "height": load(v["residual_height"])}
-        model = martin_moyce_model(probes["time"], probes["front"], probes["residual_height"],
-                                   v["a"], v["n2"], scene.numerics.dx, g=g)
-        e = martin_moyce_errors(model, experiment)
-        errors = {"front_max_relative": e["front"]["max_relative"], "front_rms": e["front"]["rms"],
-                  "front_lead": e["lead"], "front_delay": e["delay"][0],
-                  "front_delayed_max_relative": e["delay"][1],
-                  "height_max_relative": e["height"]["max_relative"], "height_rms": e["height"]["rms"]}
-        return {"experiment": "Martin & Moyce 1952", "clock_offset_s": None, "errors": errors,
-                "rows": [_row(label, error=[errors[key]]) for label, key in MARTIN_MOYCE_ROWS],
-                "legend": MARTIN_MOYCE_LEGEND}
-    if "clock_offset_s" in v and "H1" in v and "H2" in v and ("P1" in v or "P" in v):
-        p = "P1" if "P1" in v else "P"
-        H, rho = scene.water_height, scene.fluid.density
-        ends, grid = clock_offsets(v["clock_offset_s"])
-        model = zhou_model(probes["time"], probes["H1"], probes["H2"], probes[p], H=H, rho=rho, g=g)
-        files = {k: v[k] for k in ("H1", "H2", p)}
-        measures_at = {t0: zhou_measures(zhou_errors(model, zhou(t0, files, H=H, rho=rho, g=g)), p)
-                       for t0 in dict.fromkeys((*ends, *grid))}
-        errors = over_the_clock(measures_at, {key.format(p=p): kind for key, kind in ZHOU_MEASURES}, ends, grid)
-        references = None
-        if ZHOU_POINT in probes.dtype.names:
-            references = reference_measures()
-            T, point = zhou_model(probes["time"], probes["H1"], probes["H2"], probes[ZHOU_POINT],
-                                  H=H, rho=rho, g=g)["P"]
-            errors.update(point_measures(T, point, references))
-        return {"experiment": "Zhou et al. 1999", "clock_offset_s": list(ends), "errors": errors,
-                "rows": zhou_rows(errors, p, ends, references), "legend": ZHOU_LEGEND}
-    return None
+    errors, tables = {}, []
+    for c in present:
+        at, ends, grid = _comparison_values(scene, c, probes)
+        kinds = {key: kind for key, (_, kind) in at[ends[0]].items() if kind != "band"}
+        flat = over_the_clock({t0: {k: v for k, (v, _) in values.items()} for t0, values in at.items()},
+                              kinds, ends, grid)
+        errors.update(flat)
+        rows = _comparison_rows(c, at, ends, flat)
+        offsets = list(ends) if isinstance(c.clock, tuple) or c.clock else None
+        label = c.label or ", ".join(d.file for d in c.data)
+        if tables and tables[-1]["label"] == label and tables[-1]["clock_offset_s"] == offsets:
+            tables[-1]["rows"] += rows
+            continue
+        tables.append({"label": label, "clock_offset_s": offsets, "rows": rows})
+    for table in tables:
+        table["title"] = f"against {table.pop('label')}"
+        if table["clock_offset_s"]:
+            table["title"] += (f", the data's time offset {' and '.join(f'{t0:g}' for t0 in table['clock_offset_s'])}"
+                               " s")
+    return {"errors": errors, "tables": tables, "legend": COMPARISON_LEGEND}
 
 
 def scene_errors(scene, probes):
-    """Flat {measure: value} of a run's probes (:func:`read_probes`) against the
-    experiment named by the scene's [validation] table, {} when it names none.
-
-    Martin & Moyce (the table has a, n2 and the data files of the probes front and
-    residual_height): front_max_relative, front_rms, front_lead, front_delay,
-    front_delayed_max_relative, height_max_relative, height_rms.
-
-    Zhou (the table has clock_offset_s and the data files of H1, H2 and the pressure
-    probe p, P1 or P): :func:`zhou_measures`, in t sqrt(g/H), H and rho g H:
-    H1_rms, H2_rms, p_rise_error, p_peak_time_error, p_peak_error, p_plateau_error,
-    p_second_peak_time_error, p_noise, p_impact_error; the model's p_rise, p_impact,
-    p_plateau and the record's p_rise_record, p_impact_record, p_plateau_record;
-    H1_between_rms, H2_between_rms (over ZHOU_BETWEEN); H1_arrival, H2_arrival (the
-    model's, :func:`first_arrival`), H1_arrival_record, H2_arrival_record,
-    H1_arrival_lead, H2_arrival_lead (record - model); H1_bore (the model's,
-    :func:`bore_arrival`), H1_bore_record, H1_bore_error. With a clock_offset_s range
-    [a, b], each measure that depends on the clock also at both ends, ``key@a`` and
-    ``key@b`` (:func:`clock_key`), and each error under its own key the smallest over
-    the range, sampled every ZHOU_T0_STEP (:func:`over_the_clock`). With a probe named
-    P_point: :func:`point_measures` against the frictionless references.
-
-    {} too when the probes the table names are not in ``probes``. Raises
-    FileNotFoundError when a data file is missing.
-    """
+    """Flat {key: value} of a run's probes (:func:`read_probes`) against the scene's
+    [[validation]] comparisons whose probes are in ``probes`` ({} when none is). Each measure writes NAME_SUFFIX (sph.scene.measure_outputs; NAME the
+    comparison's name, by default its probe). With a time-offset range [a, b], each
+    measure that depends on the offset also at both ends, ``key@a`` and ``key@b``
+    (:func:`clock_key`), and each error under its own key the smallest over the range,
+    sampled every CLOCK_STEP (:func:`over_the_clock`). Raises FileNotFoundError when a
+    data file is missing."""
     comparison = scene_comparison(scene, probes)
     return comparison["errors"] if comparison else {}
 
@@ -708,14 +713,9 @@ def _cell(value, width=13):
     return f"{value:>{width}.3f}" if np.isfinite(value) else f"{'-':>{width}}"
 
 
-def format_comparison(comparison):
-    """The lines of :func:`scene_comparison`'s table: measure, model, the record at
-    each end of the clock (the frictionless references' range for P_point), the error
-    at each end and, for a range, the best over it ("-": not measured, e.g. a run too
-    short for the measure's window); the model and record columns only where a row
-    has them."""
-    rows = comparison["rows"]
-    ends = comparison["clock_offset_s"] or [None]
+def _format_table(table):
+    rows = table["rows"]
+    ends = table["clock_offset_s"] or [None]
     ranged = len(ends) > 1
     at = [f"@{t0:g}" if ranged else "" for t0 in ends]
     with_model = any(r["model"] is not None for r in rows)
@@ -723,12 +723,7 @@ def format_comparison(comparison):
     width = max(len(r["measure"]) for r in rows) + 2
     head = ([_cell("model")] if with_model else []) + ([_cell("record" + a) for a in at] if with_record else [])
     head += [_cell("error" + a) for a in at] + ([_cell("best")] if ranged else [])
-    if comparison["clock_offset_s"] is None:
-        title = f"against {comparison['experiment']}:"
-    else:
-        title = (f"against {comparison['experiment']}, the gate opening at t0 = "
-                 f"{' and '.join(f'{t0:g}' for t0 in ends)} s on the record's clock (T = t sqrt(g/H)):")
-    lines = [title, f"{'measure':<{width}}" + "".join(head)]
+    lines = [f"{table['title']}:", f"{'measure':<{width}}" + "".join(head)]
     for r in rows:
         if r["references"] is not None:
             record = [f"{r['references'][0]:.2f}-{r['references'][1]:.2f}"] * len(ends)
@@ -738,4 +733,16 @@ def format_comparison(comparison):
         cells += [_cell(x) for x in record] if with_record else []
         cells += [_cell(x) for x in (r["error"] or [None] * len(ends))] + ([_cell(r["best"])] if ranged else [])
         lines.append((f"{r['measure']:<{width}}" + "".join(cells)).rstrip())
+    return lines
+
+
+def format_comparison(comparison):
+    """The lines of :func:`scene_comparison`'s tables: per table its title, then per
+    row the measure, the model's value, the record at each end of the time offset (a
+    band's range of references), the error at each end and, for a range, the best over
+    it ("-": not measured, e.g. a run too short for the measure's window); the model
+    and record columns only where a row has them; then the legend."""
+    lines = []
+    for table in comparison["tables"]:
+        lines += _format_table(table)
     return lines + [comparison["legend"]]

@@ -62,10 +62,10 @@ def test_measures_of_the_records_own_depths_are_exact():
     H1 exact there (and not at the other end), the record's values one per end."""
     bench = load("pysph_zhou.py")
     scene = load_scene("zhou_1999")
-    v = scene.validation
-    ends, _ = V.clock_offsets(v["clock_offset_s"])
+    files = {c.probe: c.data[0].file for c in scene.validation if c.probe in ("H1", "H2", "P1")}
+    ends, _ = V.clock_offsets(next(c for c in scene.validation if c.probe == "P1").clock)
     assert len(ends) == 2 and bench.record_probe(scene).name == "P1"
-    e = V.zhou(ends[0], files={k: v[k] for k in ("H1", "H2", "P1")})
+    e = V.zhou(ends[0], files=files)
     T, H1 = e["H1"]  # the model at the record's own times: H1 exact
     t = T / np.sqrt(9.81 / V.ZHOU_H)
     H1 = H1 * V.ZHOU_H
@@ -78,5 +78,5 @@ def test_measures_of_the_records_own_depths_are_exact():
     T_H2 = (2.228 - 1.19) / 0.8 * np.sqrt(9.81 / V.ZHOU_H)
     assert T[T < T_H2].max() <= m["front_H2"] <= T[T >= T_H2].min()
     assert np.isnan(bench.arrival(T, front, 10.0))
-    record = [V.first_rise(*V.zhou(t0)["P"]) for t0 in ends]
+    record = [V.held_crossing(*V.zhou(t0)["P"], 0.25) for t0 in ends]
     assert m["experiment"]["rise"] == pytest.approx(record) and record[0] > record[1]

@@ -11,7 +11,7 @@ import pytest
 
 from sph.particles import FIRST_BODY, FLUID, WALL, scene_particles
 from sph.probes import BodyLayout, ProbeState, probe_values
-from sph.scene import SceneError, load_scene, parse_scene, probe_columns
+from sph.scene import Probe, SceneError, load_scene, parse_scene, probe_columns
 from sph.stepping import Stepper
 from sph.walls import (hold_off_segments, segments_of, self_intersection, signed_distance,
                        visible_pairs)
@@ -321,6 +321,40 @@ def test_force_on_a_submerged_block_is_its_buoyancy_in_hydrostatic_pressure():
     area = 0.3 * 0.2
     assert fy == pytest.approx(RHO * G * area, rel=1e-12)
     assert abs(fx) < 1e-9 * RHO * G * area and abs(mz) < 1e-9 * RHO * G * area
+
+
+def test_the_force_on_a_no_slip_wall_adds_the_shear_of_a_shear_flow_exactly():
+    """A plate along y = 0 under a shear flow u = (gamma y, 0) and a uniform pressure p0:
+    the fluid drags it by mu gamma per metre (its wetted length 1 m) and presses it by
+    -p0; about its middle no moment; with free-slip walls (mu = 0) no drag."""
+    dx, h, mu, gamma, p0 = 0.02, 0.05, 1.0e-3, 3.0, 250.0
+    xw = np.arange(0.0, 1.0 + 1e-9, dx)
+    xf, yf = np.meshgrid(np.arange(-0.2, 1.2 + 1e-9, dx), np.arange(0.5 * dx, 0.2, dx))
+    positions = np.vstack([np.column_stack([xw, np.zeros_like(xw)]), np.column_stack([xf.ravel(), yf.ravel()])])
+    n, m = len(positions), len(xw)
+    kind = np.where(np.arange(n) < m, WALL, 0)
+    wall_id = np.where(np.arange(n) < m, 4, -1)
+    velocity = np.column_stack([gamma * positions[:, 1], np.zeros(n)])
+    velocity[:m] = 0.0
+    weight = np.full(m, dx)
+    weight[[0, -1]] = 0.5 * dx
+    area = weight[:, None] * np.array([[0.0, 1.0]])
+    for viscosity, drag in ((mu, mu * gamma), (0.0, 0.0)):
+        layout = BodyLayout({"plate": 4}, np.full(n, np.nan), {"plate": (np.arange(m), area)},
+                            {"plate": (0.5, 0.0)}, viscosity=viscosity)
+        state = ProbeState(positions, velocity, np.full(n, p0), kind, wall_id, np.zeros(n, dtype=bool), dx, h,
+                           bodies=layout)
+        fx, fy, mz = probe_values([Probe("force", "plate_force", wall="plate")], state)
+        assert fx == pytest.approx(drag, rel=1e-12, abs=1e-15)
+        assert fy == pytest.approx(-p0, rel=1e-12) and mz == pytest.approx(0.0, abs=1e-12)
+
+
+def test_a_bodys_shear_is_read_where_the_walls_are_no_slip():
+    free = parse_scene(scene_dict(probes=[{"type": "force", "wall": "block"}]))
+    sticky = parse_scene({**scene_dict(probes=[{"type": "force", "wall": "block"}]),
+                          "physics": {"walls": "no-slip"}, "fluid": {"density": RHO, "viscosity": 1.0e-3}})
+    assert BodyLayout.of(free, scene_particles(free)).viscosity == 0.0
+    assert BodyLayout.of(sticky, scene_particles(sticky)).viscosity == pytest.approx(RHO * 1.0e-3)
 
 
 def test_force_on_a_block_standing_on_the_bed_leaves_out_its_base():

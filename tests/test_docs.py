@@ -3,6 +3,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from sph import scene
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,3 +75,30 @@ def test_every_bundled_case_says_what_it_reproduces(capsys):
     assert main(["list"]) == 0
     listed = capsys.readouterr().out
     assert all(path.stem in listed for path in (ROOT / "cases").glob("*.toml"))
+
+
+def test_the_getting_started_comparison_runs_against_a_users_data(tmp_path, monkeypatch):
+    """The page's [[validation]] snippet, added to its first scene, with a data file of
+    the user's in $SPH_DATA: the run's summary keeps the comparison's measures."""
+    import json
+    import tomllib
+
+    from sph.scene import parse_scene
+    from sph.simulation import run
+
+    text = (ROOT / "docs" / "getting_started.md").read_text()
+    scene = text.split("```toml\n")[1].split("```", 1)[0]
+    snippet = text.split("## Compare a probe with your measurements")[1].split("```\n")[1]
+    raw = tomllib.loads(scene + "\n" + snippet)
+    raw["numerics"]["end_time"] = 0.01
+    data = tmp_path / "data" / raw["validation"][0]["data"]["file"]
+    data.parent.mkdir(parents=True)
+    t = np.linspace(0.0, 1.0, 51)
+    data.write_text("# source: a test\nt_s,depth_m\n" + "".join(f"{a},{0.02 * a}\n" for a in t))
+    monkeypatch.setenv("SPH_DATA", str(tmp_path / "data"))
+    result = run(parse_scene(raw), tmp_path / "run", quiet=True)
+    assert result["status"] == "completed"
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    errors = summary["validation"]["errors"]
+    assert {"gauge_rms", "gauge_rms@0.1", "gauge_arrival_record@0.14", "gauge_peak_time_error"} <= set(errors)
+    assert summary["validation"]["tables"][0]["title"].startswith("against my flume")

@@ -172,7 +172,7 @@ def test_a_moving_lid_drags_the_water(tmp_path):
     scene = load_scene(CASES / "martin_moyce_square.toml", overrides=[
         "tank.length=0.1", "tank.height=0.1", "tank.lid=true", "tank.lid_velocity=0.05",
         "water=[{x=[0.0, 0.1], y=[0.0, 0.1]}]", "numerics.dx=0.005", "fluid.gravity=[0.0, 0.0]",
-        "fluid.viscosity=1e-3", "probes=[]", "numerics.end_time=0.05", "physics.shifting=0"])
+        "fluid.viscosity=1e-3", "probes=[]", "validation=[]", "numerics.end_time=0.05", "physics.shifting=0"])
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed"
     last = pv.read(tmp_path / read_pvd(tmp_path / "particles.pvd")[-1][1])

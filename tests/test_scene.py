@@ -16,6 +16,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sph.scene import (
+    Comparison,
+    DataSeries,
+    Measure,
     Probe,
     Relaxation,
     Scene,
@@ -149,11 +152,12 @@ name = "div"
 type = "height"
 name = "H2"
 x = 1.0
-[validation]
-H1 = "zhou_1999/depth_H1_x2.725m.csv"
-H2 = "zhou_1999/depth_H2_x2.228m.csv"
-P = "zhou_1999/wall_pressure_z0.16m.csv"
-clock_offset_s = 3.42
+[[validation]]
+probe = "P"
+data = {file = "zhou_1999/wall_pressure_z0.16m.csv", time_offset = 3.42}
+time_unit = "sqrt(H/g)"
+value_unit = "rho*g*H"
+measures = [{type = "arrival", key = "rise", level = 0.25}]
 """
 
 MINIMAL = {
@@ -198,7 +202,7 @@ def test_contract_example_parses():
         Probe("height", "H1", x=2.725),
         Probe("wall_pressure", "P", wall="right", range=(0.115, 0.205)),
     )
-    assert s.validation is None
+    assert s.validation == ()
     assert s.water_height == 0.6
     assert s.pressure_scale == pytest.approx(1000.0 * 9.81 * 0.6)
     assert s.startup_length == 0.6
@@ -235,8 +239,10 @@ def test_full_scene_every_field():
         Probe("divergence", "div"),
         Probe("height", "H2", x=1.0),
     )
-    assert s.validation == {"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
-                            "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": 3.42}
+    assert s.validation == (Comparison(
+        probe="P", name="P", data=(DataSeries(file="zhou_1999/wall_pressure_z0.16m.csv", time_offset=3.42),),
+        time_unit="sqrt(H/g)", value_unit="rho*g*H", measures=(Measure(type="arrival", key="rise", level=0.25,
+                                                                       hold=0.0),)),)
     assert s.water_height == 0.4
     assert s.startup_length == 0.3
     assert s.pressure_scale == pytest.approx(998.0 * math.hypot(0.5, -9.0) * 0.4)
@@ -260,7 +266,7 @@ def test_minimal_scene_defaults():
     assert (s.surface.kernel_sum, s.surface.lopsided, s.surface.b2_norm, s.surface.b1_det) == (0.80, 0.25, 14.0, 1e-6)
     assert s.output.interval == pytest.approx(0.5 / 100)
     assert (s.output.checkpoint_steps, s.output.checkpoint_seconds, s.output.frames) == (500, 600.0, ())
-    assert s.probes == () and s.validation is None
+    assert s.probes == () and s.validation == ()
     assert s.startup_length == s.water_height == 0.1
 
 
@@ -327,7 +333,7 @@ def test_pressure_scale_without_gravity():
         ["numerics.max_dt=1e-8"],  # == min_dt
         ["numerics.threads=8"],
         ["fluid.density=1"],
-        ["validation={}"],
+        ["validation=[]"],
         ["description=\"\""],
     ],
 )
@@ -409,7 +415,7 @@ REJECTED = [
     ("type-frames", ["output.frames=0.3"], "output.frames", "array"),
     ("type-frame-item", ['output.frames=[0.1, "a"]'], "output.frames[1]", "number"),
     ("type-validation", ["validation=3"], "validation", "table"),
-    ("type-validation-date", ["validation.clock_offset_s=1979-05-27"], "validation.clock_offset_s", "date"),
+    ("type-validation-date", ["validation[0].probe=1979-05-27"], "validation[0].probe", "date"),
     ("type-probe-x", ['probes[1].x="2.7"'], "probes[1].x", "number"),
     ("type-startup", ["numerics.startup_length=false"], "numerics.startup_length", "number"),
     # sizes and ranges
@@ -761,15 +767,15 @@ def test_to_dict_round_trip(raw):
 def test_to_dict_is_a_copy():
     s = parse_scene(full_raw())
     d = s.to_dict()
-    d["validation"]["H1"] = "changed"
-    assert s.validation["H1"] == "zhou_1999/depth_H1_x2.725m.csv"
+    d["validation"][0]["probe"] = "changed"
+    assert s.validation[0].probe == "P"
 
 
 def test_to_dict_fills_defaults():
     d = parse_scene(copy.deepcopy(MINIMAL)).to_dict()
     assert d["numerics"]["courant"] == 0.25 and d["physics"]["shifting"] == 0.08
     assert d["output"]["interval"] == pytest.approx(0.005)
-    assert "max_dt" not in d["numerics"] and "validation" not in d
+    assert "max_dt" not in d["numerics"] and d["validation"] == []
 
 
 # --------------------------------------------------------------------------- #
@@ -951,36 +957,82 @@ def test_override_that_is_not_a_single_toml_value_is_a_string():
     assert raw["description"] == "1\nw = 2"
 
 
-@pytest.mark.parametrize("table, key, words", [
-    ({"note": "later"}, "validation.note", "keys of one experiment"),
-    ({"front": "martin_moyce_1952/front_square_column.csv"}, "validation.residual_height", "required"),
-    ({"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
-      "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": -1.0}, "validation.clock_offset_s", ">= 0"),
-    ({"H1": "../x.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
-      "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": 3.42}, "validation.H1", "relative"),
-    ({"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
-      "P": "zhou_1999/wall_pressure_z0.16m.csv", "clock_offset_s": 3.42, "a": 1.0}, "validation.a", "unknown"),
+def _comparison(**change):
+    """The full scene's comparison of its wall pressure P with the record, changed."""
+    c = {"probe": "P", "data": {"file": "zhou_1999/wall_pressure_z0.16m.csv", "time_offset": 3.42},
+         "time_unit": "sqrt(H/g)", "value_unit": "rho*g*H", "measures": [{"type": "rms"}]}
+    c.update(change)
+    return {k: v for k, v in c.items() if v is not None}
+
+
+@pytest.mark.parametrize("change, key, words", [
+    ({"note": "later"}, "validation[0].note", "unknown key"),
+    ({"probe": "H3"}, "validation[0].probe", "not a probes.csv column of this scene; its columns: front, H1"),
+    ({"probe": None}, "validation[0].probe", "required"),
+    ({"data": None}, "validation[0].data", "required"),
+    ({"data": "../x.csv"}, "validation[0].data", "relative"),
+    ({"data": 3}, "validation[0].data", "a data file"),
+    ({"data": {"file": "zhou_1999/wall_pressure_z0.16m.csv", "scale": 2}}, "validation[0].data.scale", "unknown"),
+    ({"measures": []}, "validation[0].measures", "non-empty array"),
+    ({"measures": [{"type": "rmse"}]}, "validation[0].measures[0].type", "did you mean 'rms'"),
+    ({"measures": [{"type": "mean"}]}, "validation[0].measures[0].window", "required"),
+    ({"measures": [{"type": "mean", "window": [5, 3]}]}, "validation[0].measures[0].window", "a < b"),
+    ({"measures": [{"type": "rms", "level": 0.1}]}, "validation[0].measures[0].level",
+     "not an option of a 'rms' measure; its options: upto"),
+    ({"measures": [{"type": "noise", "width": 0}]}, "validation[0].measures[0].width", "> 0"),
+    ({"measures": [{"type": "rms"}, {"type": "rms", "upto": 3}]}, "validation[0].measures[1].key",
+     "'P_rms' is already taken"),
+    ({"measures": [{"type": "arrival", "level": 0.1}, {"type": "rms", "key": "arrival_lead"}]},
+     "validation[0].measures[1].key", "'P_arrival_lead' is already taken"),
+    ({"measures": [{"type": "rms", "key": "a b"}]}, "validation[0].measures[0].key", "letters, digits"),
+    ({"time_unit": 0}, "validation[0].time_unit", "> 0"),
+    ({"time_unit": "sqrt(H/g"}, "validation[0].time_unit", "not an expression"),
+    ({"value_unit": "rho*g*depth"}, "validation[0].value_unit", "'depth' is not allowed"),
+    ({"value_unit": "__import__('os')"}, "validation[0].value_unit", "not allowed"),
+    ({"value_unit": "H - 1"}, "validation[0].value_unit", "> 0, got -0.6"),
+    ({"value_unit": "sqrt(-H)"}, "validation[0].value_unit", "> 0"),
+    ({"sensor": -0.1}, "validation[0].sensor", ">= 0"),
+    ({"data": [{"file": "a.csv"}, {"file": "b.csv"}]}, "validation[0].measures[0].type",
+     "a 'rms' measure takes one data file; against a band of 2 the types are arrival, mean, peak, noise"),
+    ({"data": [{"file": "a.csv", "time_offset": [1, 2]}, {"file": "b.csv"}], "measures": [{"type": "noise"}]},
+     "validation[0].data[0].time_offset", "takes one data file"),
 ])
-def test_the_validation_table_is_checked(table, key, words):
+def test_the_validation_comparisons_are_checked(change, key, words):
     raw = full_raw()
-    raw["validation"] = table
+    raw["validation"] = [_comparison(**change)]
     with pytest.raises(SceneError, match=words) as err:
         parse_scene(raw)
     assert err.value.key == key
 
 
-ZHOU_TABLE = {"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_x2.228m.csv",
-              "P1": "zhou_1999/wall_pressure_z0.16m.csv"}
+def test_the_old_validation_table_names_the_new_form():
+    raw = full_raw()
+    raw["validation"] = {"H1": "zhou_1999/depth_H1_x2.725m.csv", "clock_offset_s": 3.42}
+    with pytest.raises(SceneError, match=r"expected an array of tables \(\[\[validation\]\]") as err:
+        parse_scene(raw)
+    assert err.value.key == "validation"
+
+
+def test_a_scale_is_a_number_or_an_expression_of_the_scenes_scales():
+    from sph.scene import scale_names, scale_value
+
+    s = parse_scene(full_raw())
+    names = scale_names(s)
+    assert names == {"H": 0.4, "g": pytest.approx(math.hypot(0.5, -9.0)), "rho": 998.0, "dx": 0.02}
+    assert scale_value("k", "sqrt(H/g)", names) == math.sqrt(0.4 / names["g"])
+    assert scale_value("k", "rho*g*H", names) == 998.0 * names["g"] * 0.4
+    assert scale_value("k", "2**-1 * (dx + 0.5*dx) / -(-1)", names) == pytest.approx(0.015)
+    assert scale_value("k", 0.057, names) == 0.057
 
 
 @pytest.mark.parametrize("clock, stored", [
     (3.42, 3.42), (0, 0.0), ([3.37, 3.43], (3.37, 3.43)), ([0, 2], (0.0, 2.0)), ([3.4, 3.4], (3.4, 3.4)),
 ])
-def test_the_clock_offset_is_one_number_or_a_range(clock, stored):
+def test_the_time_offset_is_one_number_or_a_range(clock, stored):
     raw = full_raw()
-    raw["validation"] = {**ZHOU_TABLE, "clock_offset_s": clock}
+    raw["validation"] = [_comparison(data={"file": "zhou_1999/wall_pressure_z0.16m.csv", "time_offset": clock})]
     s = parse_scene(raw)
-    assert s.validation["clock_offset_s"] == stored
+    assert s.validation[0].clock == stored
     assert parse_scene(s.to_dict()) == s
 
 
@@ -996,38 +1048,18 @@ def test_the_clock_offset_is_one_number_or_a_range(clock, stored):
     (-1.0, ">= 0"),
     ({"a": 1}, "one number >= 0 or a range"),
 ])
-def test_a_bad_clock_offset_names_the_key_and_what_is_allowed(clock, words):
+def test_a_bad_time_offset_names_the_key_and_what_is_allowed(clock, words):
     raw = full_raw()
-    raw["validation"] = {**ZHOU_TABLE, "clock_offset_s": clock}
+    raw["validation"] = [_comparison(data={"file": "zhou_1999/wall_pressure_z0.16m.csv", "time_offset": clock})]
     with pytest.raises(SceneError, match=words) as err:
         parse_scene(raw)
-    assert err.value.key == "validation.clock_offset_s"
-
-
-@pytest.mark.parametrize("change, key, words", [
-    ({"P": "zhou_1999/wall_pressure_z0.16m.csv"}, "validation.P", "not with validation.P1"),
-    ({"P1": None}, "validation.P1", "one of P1, P"),
-    ({"H2": None}, "validation.H2", "H1, H2, clock_offset_s, P1 or P"),
-])
-def test_the_zhou_table_takes_one_pressure_record_probe(change, key, words):
-    table = {**ZHOU_TABLE, "clock_offset_s": [3.37, 3.43], **change}
-    raw = full_raw()
-    raw["validation"] = {k: v for k, v in table.items() if v is not None}
-    with pytest.raises(SceneError, match=words) as err:
-        parse_scene(raw)
-    assert err.value.key == key
-
-
-def test_the_zhou_table_takes_p_in_place_of_p1():
-    raw = full_raw()
-    raw["validation"] = {"H1": ZHOU_TABLE["H1"], "H2": ZHOU_TABLE["H2"], "P": ZHOU_TABLE["P1"], "clock_offset_s": 3.42}
-    assert parse_scene(raw).validation == raw["validation"]
+    assert err.value.key == "validation[0].data.time_offset"
 
 
 def test_the_zhou_case_reads_the_record_at_the_literatures_probe_p1():
     """cases/zhou_1999.toml: the record compared with the pressure probe P1 at 0.2 H on
     the far wall, the clock as the range [3.37, 3.43] s, P_point at the sensor's centre
-    and the sensor band P beside it."""
+    against the band of frictionless references, and the sensor band P beside it."""
     from sph.scene import load_scene
 
     s = load_scene("zhou_1999")
@@ -1036,8 +1068,12 @@ def test_the_zhou_case_reads_the_record_at_the_literatures_probe_p1():
     assert probes["P1"].x == s.tank.length and probes["P1"].y == pytest.approx(0.2 * s.water_height)
     assert probes["P_point"] == Probe("pressure", "P_point", x=3.22, y=0.16)
     assert probes["P"] == Probe("wall_pressure", "P", wall="right", range=(0.115, 0.205))
-    assert s.validation == {**ZHOU_TABLE, "clock_offset_s": (3.37, 3.43)}
-
+    compared = {c.probe: c for c in s.validation}
+    assert list(compared) == ["H1", "H2", "P1", "P_point"]
+    assert {compared[k].data[0].file for k in ("H1", "H2", "P1")} == {
+        "zhou_1999/depth_H1_x2.725m.csv", "zhou_1999/depth_H2_x2.228m.csv", "zhou_1999/wall_pressure_z0.16m.csv"}
+    assert all(compared[k].clock == (3.37, 3.43) for k in ("H1", "H2", "P1"))
+    assert len(compared["P_point"].data) == 3 and compared["P_point"].clock == 0.0
 
 
 def test_apply_overrides_needs_a_table():

@@ -21,7 +21,8 @@ def test_data_files_and_scalings():
     z = V.zhou(0.0)
     T, p = z["P"]
     assert V.first_rise(T, p) / s == pytest.approx(4.054, abs=1e-3)
-    (t_peak, peak), (t_second, second) = V.first_peak(T, p), V.window_peak(T, p, (4.5 * s, 5.5 * s))
+    rise = V.first_rise(T, p)
+    (t_peak, peak), (t_second, second) = V.window_peak(T, p, (rise, rise + 1.0)), V.window_peak(T, p, (4.5 * s, 5.5 * s))
     assert (t_peak / s, peak) == pytest.approx((4.101, 0.68), abs=1e-2)
     assert (t_second / s, second) == pytest.approx((4.880, 0.86), abs=1e-2)
     for gauge, wets in (("H1", 3.877), ("H2", 3.747)):
@@ -138,7 +139,7 @@ def test_compare_and_peak_measures_on_known_series():
     assert e["n"] == 2 and e["max"] == pytest.approx(0.2) and e["max_relative"] == pytest.approx(0.2 / 2.2)
     p = np.where(t > 3, np.exp(-(t - 3.5) ** 2 * 10), 0.0)
     assert V.first_rise(t, p, threshold=0.1) == pytest.approx(3.5 - np.sqrt(np.log(10) / 10), abs=0.011)
-    assert V.first_peak(t, p)[0] == pytest.approx(3.5, abs=0.02)
+    assert V.window_peak(t, p, (3.0, 4.0))[0] == pytest.approx(3.5, abs=0.02)
     assert V.high_pass_rms(t, np.sin(t)) < 3e-3 < 0.03 < V.high_pass_rms(t, np.sin(t) + 0.1 * np.sin(200 * t))
 
 
@@ -207,16 +208,15 @@ def test_marrone_2011_reads_as_the_record_does():
 def test_sensor_onset_and_point_measures_on_a_known_step():
     """A pressure stepping from 0 to 0.4 at T = 3: through the 0.1 sensor it passes 0.1
     once a quarter of the window lies past the step (T = 2.975) and 0.25 at 5/8 (3.0125);
-    point_measures gives each measure's distance to a references' range."""
+    range_distance gives each measure's distance to a references' range."""
     T = np.linspace(0.0, 6.0, 6001)
     p = np.where(T > 3.0, 0.4, 0.0)
     m = V.sensor_measures(T, p)
     assert m["onset"] == pytest.approx(2.975, abs=0.006) and m["rise"] == pytest.approx(3.0125, abs=0.006)
     assert m["plateau"] == pytest.approx(0.4, abs=1e-9)
-    refs = {"onset": (2.8, 2.9), "impact": (0.0, 1.0), "plateau": (0.37, 0.38)}
-    e = V.point_measures(T, p, refs)
-    assert e["P_point_onset"] == m["onset"] and e["P_point_onset_error"] == pytest.approx(m["onset"] - 2.9)
-    assert e["P_point_impact_error"] == 0.0 and e["P_point_plateau_error"] == pytest.approx(0.02, abs=1e-9)
+    assert V.range_distance(m["onset"], (2.8, 2.9)) == pytest.approx(m["onset"] - 2.9)
+    assert V.range_distance(m["impact"], (0.0, 1.0)) == 0.0
+    assert V.range_distance(m["plateau"], (0.38, 0.37)) == pytest.approx(0.02, abs=1e-9)
 
 
 def test_front_arrivals_on_a_known_tip():
@@ -231,16 +231,20 @@ def test_a_missing_data_file_or_probe_is_reported_or_skipped(tmp_path):
     from sph.scene import parse_scene
 
     raw = load_scene(CASES / "zhou_1999.toml").to_dict()
-    raw["validation"]["H1"] = "zhou_1999/missing.csv"
+    raw["validation"][0]["data"][0]["file"] = "zhou_1999/missing.csv"
     scene = parse_scene(raw)
     names = ["time", "front", "H1", "H2", "P", "P1", "P_point", "divergence"]
     probes = np.zeros(3, dtype=[(n, float) for n in names])
     probes["time"] = [0.0, 0.1, 0.2]
     with pytest.raises(FileNotFoundError):
         V.scene_errors(scene, probes)
-    for gone in ("H2", "P1"):
-        without = np.zeros(3, dtype=[(n, float) for n in names if n != gone])
-        assert V.scene_errors(scene, without) == {} and V.scene_comparison(scene, without) is None
+    scene = load_scene(CASES / "zhou_1999.toml")
+    without = np.zeros(3, dtype=[(n, float) for n in names if n != "H2"])
+    without["time"] = [0.0, 0.1, 0.2]
+    e = V.scene_errors(scene, without)  # a comparison whose probe is not there is left out
+    assert "H1_rms" in e and "P1_rise" in e and not any(k.startswith("H2") for k in e)
+    none = np.zeros(3, dtype=[(n, float) for n in ("time", "front", "P", "divergence")])
+    assert V.scene_errors(scene, none) == {} and V.scene_comparison(scene, none) is None
 
 
 def record_probes(t0, names=("H1", "H2", "P1", "P_point")):
@@ -262,21 +266,26 @@ def test_scene_errors_over_a_clock_range_give_both_ends_and_the_best():
     key@3.43), each error's best over the range no larger than either end, and near
     zero (3.40 is one of the offsets sampled); the model's own measures once. One
     clock value gives the same measures under their own keys, no "@"."""
+    from sph.scene import measure_outputs
+
     scene = load_scene(CASES / "zhou_1999.toml")
-    assert scene.validation["clock_offset_s"] == (3.37, 3.43)
     probes = record_probes(3.40)
     e = V.scene_errors(scene, probes)
-    kinds = {key.format(p="P1"): kind for key, kind in V.ZHOU_MEASURES}
-    for key, kind in kinds.items():
-        ends = [V.clock_key(key, t0) for t0 in (3.37, 3.43)]
-        if kind == "once":
-            assert key in e and not any(k in e for k in ends), key
-        else:
-            assert all(k in e for k in ends), key
-        if kind == "error":
-            assert key in e and e[key] <= min(e[k] for k in ends), key
-        if kind == "clock":
-            assert key not in e
+    for c in scene.validation:
+        ranged = isinstance(c.clock, tuple)
+        assert ranged == (c.probe != "P_point") and (not ranged or c.clock == (3.37, 3.43))
+        for m in c.measures:
+            for suffix in measure_outputs(m, len(c.data) > 1):
+                key = f"{c.name}_{suffix}"
+                ends = [V.clock_key(key, t0) for t0 in (3.37, 3.43)]
+                error = suffix.endswith("_error") or m.type in ("rms", "window_rms", "max_relative")
+                record = suffix.endswith(("_record", "_lead"))
+                if not ranged or not (error or record):  # the model's own, or against the band
+                    assert key in e and not any(k in e for k in ends), key
+                elif record:
+                    assert key not in e and all(k in e for k in ends), key
+                else:
+                    assert all(k in e for k in ends) and e[key] <= min(e[k] for k in ends), key
     for key in ("H1_between_rms", "H2_between_rms", "H1_bore_error", "P1_impact_error", "P1_plateau_error"):
         assert e[key] < 0.01, key
     for key in ("P1_rise_error", "H1_bore_error", "P1_second_peak_time_error"):  # 0.03 s = 0.12 in T off
@@ -285,7 +294,8 @@ def test_scene_errors_over_a_clock_range_give_both_ends_and_the_best():
     assert e["H1_arrival_lead@3.37"] > 0 > e["H1_arrival_lead@3.43"]  # the model's clock lies between
     assert {"P_point_onset", "P_point_impact_error"} <= set(e)
     raw = scene.to_dict()
-    raw["validation"]["clock_offset_s"] = 3.40
+    for c in raw["validation"][:3]:
+        c["data"][0]["time_offset"] = 3.40
     single = V.scene_errors(parse_scene(raw), probes)
     assert not any("@" in key for key in single)
     assert set(single) == {key.split("@")[0] for key in e}
@@ -294,13 +304,41 @@ def test_scene_errors_over_a_clock_range_give_both_ends_and_the_best():
     assert list(e)[0] == "H1_rms" and list(single)[0] == "H1_rms"  # the sweep's plotted measure
 
 
+def test_the_measures_read_the_scene_and_the_datas_units():
+    """The Zhou case's measures equal the same functions applied by hand in t sqrt(g/H)
+    and p/(rho g H) (the record's time minus the offset); the best start delay of a
+    front that is Martin & Moyce's own 0.1 early is 0.1."""
+    scene = load_scene(CASES / "zhou_1999.toml")
+    probes = record_probes(3.40)
+    e = V.scene_errors(scene, probes)
+    T = probes["time"] * np.sqrt(9.81 / 0.6)
+    record = V.zhou(3.37)
+    assert e["H1_rms@3.37"] == pytest.approx(V.compare((T, probes["H1"] / 0.6), record["H1"], upto=6.0)["rms"],
+                                             rel=1e-12)
+    sensor = V.moving_average(T, probes["P1"] / (1000.0 * 9.81 * 0.6), 0.1)
+    assert e["P1_impact"] == pytest.approx(V.window_mean(*sensor, (2.9, 3.4)), rel=1e-12)
+    assert e["P1_rise_record@3.43"] == pytest.approx(V.held_crossing(*V.zhou(3.43)["P"], 0.25), rel=1e-12)
+    square = load_scene(CASES / "martin_moyce_square.toml")
+    Tm, Z = V.martin_moyce("square")["front"]
+    Th, h = V.martin_moyce("square")["height"]
+    unit = np.sqrt(0.057 / 9.81)
+    t = np.linspace(0.0, 4.0, 801) * unit
+    dx = square.numerics.dx
+    m = V.scene_errors(square, V.as_probes({"time": t, "front": np.interp(t / unit + 0.1, Tm, Z) * 0.057 - dx / 2,
+                                            "residual_height": np.interp(t / unit, Th, h) * 0.057}))
+    assert m["front_delay"] == pytest.approx(0.1) and m["front_delayed_max_relative"] < 0.01
+    assert m["front_lead"] > 0.0
+    assert m["height_rms"] < 1e-12 and m["height_max_relative"] < 1e-12
+
+
 def test_a_scene_whose_record_probe_is_p_keeps_its_keys():
-    """A user scene that compares the record with a probe named P: the measures keyed P_,
-    the keys of one clock value without "@"; no P_point, no references."""
+    """A user scene that compares the record with a probe named P, at one clock value:
+    the measures keyed P_, without "@"; no P_point, no references."""
     raw = load_scene(CASES / "zhou_1999.toml").to_dict()
-    v = raw["validation"]
-    v["P"] = v.pop("P1")
-    v["clock_offset_s"] = 3.42
+    raw["validation"] = raw["validation"][:3]
+    raw["validation"][2].update(probe="P", name="P")
+    for c in raw["validation"]:
+        c["data"][0]["time_offset"] = 3.42
     scene = parse_scene(raw)
     e = V.scene_errors(scene, record_probes(3.42, names=("H1", "H2", "P")))
     assert {"H1_rms", "H2_rms", "P_rise_error", "P_peak_time_error", "P_peak_error", "P_plateau_error",
@@ -312,17 +350,22 @@ def test_a_scene_whose_record_probe_is_p_keeps_its_keys():
 def test_the_comparison_table_has_a_row_per_measure_and_a_column_per_end():
     scene = load_scene(CASES / "zhou_1999.toml")
     c = V.scene_comparison(scene, record_probes(3.40))
-    assert c["clock_offset_s"] == [3.37, 3.43] and c["errors"] == V.scene_errors(scene, record_probes(3.40))
-    assert len(c["rows"]) == len(V.ZHOU_ROWS) + len(V.ZHOU_POINT_ROWS)
-    rise = next(r for r in c["rows"] if r["measure"].startswith("P1 rise"))
+    assert c["errors"] == V.scene_errors(scene, record_probes(3.40))
+    record, band = c["tables"]
+    assert record["clock_offset_s"] == [3.37, 3.43] and band["clock_offset_s"] is None
+    assert "Zhou et al. 1999" in record["title"] and "frictionless" in band["title"]
+    peaks = sum(m.type in ("peak", "best_delay") for v in scene.validation[:3] for m in v.measures)
+    assert len(record["rows"]) == sum(len(v.measures) for v in scene.validation[:3]) + peaks
+    rise = next(r for r in record["rows"] if r["measure"].startswith("P1 rise"))
     assert rise["record"] == [c["errors"]["P1_rise_record@3.37"], c["errors"]["P1_rise_record@3.43"]]
     assert rise["best"] == c["errors"]["P1_rise_error"] and rise["model"] == c["errors"]["P1_rise"]
     lines = V.format_comparison(c)
     assert "record@3.37" in lines[1] and "error@3.43" in lines[1] and "best" in lines[1]
-    assert len(lines) == 2 + len(c["rows"]) + 1
+    assert len(lines) == 2 + len(record["rows"]) + 2 + len(band["rows"]) + 1
     onset = next(line for line in lines if line.startswith("P_point onset"))
-    lo, hi = V.reference_measures()["onset"]
-    assert f"{lo:.2f}-{hi:.2f}" in onset
+    lo, hi = V.reference_measures()["onset"]  # (each reference's first sensor reading above 0.1)
+    assert abs(band["rows"][0]["references"][0] - lo) < 0.006 and abs(band["rows"][0]["references"][1] - hi) < 0.006
+    assert "-" in onset.split()[-2]
 
 
 def test_sph_run_prints_the_comparison_and_keeps_it_in_the_summary(tmp_path, capsys, monkeypatch):
@@ -335,9 +378,10 @@ def test_sph_run_prints_the_comparison_and_keeps_it_in_the_summary(tmp_path, cap
     out = capsys.readouterr().out
     assert "record@3.37" in out and "P1 rise" in out and "P_point onset" in out
     summary = json.loads((tmp_path / "a" / "summary.json").read_text())
-    assert summary["validation"]["clock_offset_s"] == [3.37, 3.43]
+    assert summary["validation"]["tables"][0]["clock_offset_s"] == [3.37, 3.43]
     assert "P1_rise_error@3.43" in summary["validation"]["errors"]
-    assert len(summary["validation"]["rows"]) == len(V.ZHOU_ROWS) + len(V.ZHOU_POINT_ROWS)
+    c = V.scene_comparison(scene, V.read_probes(tmp_path / "a" / "probes.csv"))
+    assert set(summary["validation"]["errors"]) == set(c["errors"]) and len(summary["validation"]["tables"]) == 2
     monkeypatch.setenv("SPH_DATA", str(tmp_path / "nothing"))
     assert run(scene, tmp_path / "b", quiet=True)["status"] == "completed"
     captured = capsys.readouterr()
@@ -388,7 +432,7 @@ def test_sensor_reading_and_start_delay_on_known_series():
     model = (t, 1.0 + 0.5 * np.maximum(t - 0.2, 0.0) ** 2)  # the experiment's front, 0.2 early
     experiment = (np.linspace(0.5, 3.0, 11), 1.0 + 0.5 * np.maximum(np.linspace(0.5, 3.0, 11) - 0.4, 0.0) ** 2)
     assert V.front_lead(model, experiment) > 0
-    delay, error = V.best_delay(model, experiment)
+    delay, error = V.best_delay(model, experiment, np.round(np.arange(0.0, 0.3501, 0.01), 2), upto=3.0)
     assert delay == pytest.approx(0.2) and error < 1e-3
 
 
@@ -404,7 +448,7 @@ def test_square_dam_break_front_leads_martin_and_moyce(tmp_path):
     assert 0.0 <= e["front_delay"] <= 0.35 and e["front_delayed_max_relative"] < 0.07
     assert e["height_max_relative"] < 0.1
     lines = V.format_comparison(V.scene_comparison(scene, V.read_probes(tmp_path / "probes.csv")))
-    assert lines[1].split() == ["measure", "error"] and len(lines) == 2 + len(V.MARTIN_MOYCE_ROWS) + 1
+    assert lines[1].split() == ["measure", "error"] and len(lines) == 2 + 7 + 1  # one table: 5 rows + 2
 
 
 def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
@@ -433,8 +477,7 @@ def test_zhou_surge_reaches_the_wall_on_time(tmp_path):
     # frictionless SPH at H/dx = 400 (at 0.05 and 0.03 of their range: the paper's dx
     # holds them closer, docs/validation.md); with the walls' zero velocity in the
     # shift's correction they read 0.30 and 0.43 against 0.19-0.20 and 0.37-0.38
-    point = V.zhou_model(p["time"], p["H1"], p["H2"], p["P_point"])["P"]
-    m = V.point_measures(*point, V.reference_measures())
+    m = V.scene_errors(scene, p)
     assert m["P_point_impact_error"] < 0.05 and m["P_point_plateau_error"] < 0.03, m
     rise = V.sensor_measures(*model["P"])["rise"]
     assert min(abs(rise - V.first_rise(*r["P"])) for r in records) < 0.4

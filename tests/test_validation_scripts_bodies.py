@@ -4,28 +4,35 @@ import numpy as np
 import pytest
 
 from benchmark_modules import load
+from sph import validation as V
+from sph.scene import load_scene
 
 
 def test_cadam_measures_read_the_record_against_itself_as_exact():
+    """The case file's [[validation]] measures (docs/validation/cadam.py's table) of the
+    record itself, read through a 0.01 s grid."""
     cadam = load("cadam.py", folder="docs/validation")
+    scene = load_scene(cadam.CASE)
+    data = cadam.records(scene)
     t = np.linspace(0.0, 40.0, 4001)
-    probes = np.zeros(t.size, dtype=[("time", float)] + [(g, float) for g in cadam.GAUGES])
-    probes["time"] = t
+    e = V.scene_errors(scene, V.as_probes({"time": t, **{g: np.interp(t, *data[g]) for g in cadam.GAUGES}}))
     for g in cadam.GAUGES:
-        rt, rd = cadam.record(g).T
-        probes[g] = np.interp(t, rt, rd)
-    m = cadam.measures(probes, 30.0)
-    for g in cadam.GAUGES:
-        assert m[g]["rms"] < 0.02, g  # the record's own scatter, read through a 0.01 s grid
-        assert m[g]["arrival"] == pytest.approx(m[g]["record_arrival"], abs=0.5), g
-    assert m["G20"]["record_arrival"] > 5.0  # behind the bump the still 0.15 m is not an arrival
+        assert e[f"{g}_rms"] < 0.02, g  # the record's own scatter
+        assert e[f"{g}_arrival_error"] < 0.05, g
+    assert e["G20_arrival_record"] > 5.0  # behind the bump the still 0.15 m is not an arrival
+    assert e["G4_bore_record"] > 10.0 and e["G4_bore_error"] < 0.05 and e["G20_pond_error"] < 0.01
+    assert {key for key, _ in cadam.COLUMNS} <= set(e)
 
 
-def test_cadam_arrival_is_the_first_rise_above_the_initial_depth():
+def test_cadam_arrival_is_the_rise_above_the_still_depth():
+    """A dry gauge wets where it passes 0.02 m, the pond behind the bump where it passes
+    0.15 + 0.02 m, interpolated between samples; a gauge that never rises has none."""
     cadam = load("cadam.py", folder="docs/validation")
+    scene = load_scene(cadam.CASE)
     t = np.arange(0.0, 10.0, 0.1)
-    dry = np.where(t > 2.0, 0.3, 0.0)
-    pond = np.where(t > 5.0, 0.4, 0.15)
-    assert cadam.arrival(t, dry) == pytest.approx(2.1)
-    assert cadam.arrival(t, pond) == pytest.approx(5.1)
-    assert np.isnan(cadam.arrival(t, np.zeros_like(t)))
+    columns = {"time": t, "G4": np.where(t > 2.0, 0.3, 0.0), "G20": np.where(t > 5.0, 0.4, 0.15),
+               "G10": np.zeros_like(t)}
+    e = V.scene_errors(scene, V.as_probes(columns))
+    assert e["G4_arrival"] == pytest.approx(2.0 + 0.1 * 0.02 / 0.3)
+    assert e["G20_arrival"] == pytest.approx(5.0 + 0.1 * 0.02 / 0.25)
+    assert np.isnan(e["G10_arrival"]) and "G13_arrival" not in e

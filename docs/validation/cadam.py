@@ -6,55 +6,39 @@ docs/validation/figures/dam_break_triangular_bump.png.
                                     [--runs runs/dam_break_triangular_bump]
 
 One run per dx (the defaults otherwise) to t = --end, kept under --runs and reused.
-Columns, per gauge: the arrival (the first time the depth rises ARRIVAL above its
-initial value, in the model and in the record) and the RMS of model - record over the
-record's points up to t = --end (the model interpolated to the record's times); the
-run's wall-clock. The record is digitised to about +-0.01 m and +-0.2 s.
+The measures are the case file's [[validation]] comparisons (sph.validation.scene_errors),
+the record's in the heading: per gauge the arrival (the depth 0.02 m above the gauge's
+still depth, 0.15 m at G20) and the RMS of model - record over the record's points up to
+t = 30 s (the model interpolated to the record's times); the bore the bump reflects
+upstream at G4 (the depth above 0.38 m after 10 s) and the mean depth behind the bump at
+G20 over 12-30 s; the run's wall-clock. The record is digitised to about +-0.01 m and
++-0.2 s.
 """
 import sys
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from study import ROOT, arguments, completed_run, save  # noqa: E402
 
+from sph import validation as V  # noqa: E402
+from sph.scene import load_scene  # noqa: E402
+
 CASE = "dam_break_triangular_bump"
-GAUGES = {"G4": "depth_G4_x19.5m.csv", "G10": "depth_G10_x25.5m.csv", "G13": "depth_G13_x28.5m.csv",
-          "G20": "depth_G20_x35.5m.csv"}
-ARRIVAL = 0.02  # m above the gauge's initial depth
+GAUGES = ("G4", "G10", "G13", "G20")
+COLUMNS = (("G4_arrival", 1), ("G4_rms", 3), ("G10_arrival", 1), ("G10_rms", 3), ("G13_arrival", 1),
+           ("G13_rms", 3), ("G20_arrival", 1), ("G20_rms", 3), ("G4_bore", 1), ("G20_pond", 2))
 FIGURE = ROOT / "docs" / "validation" / "figures" / f"{CASE}.png"
 
 
-def record(gauge):
-    d = np.loadtxt(ROOT / "data" / "cadam_triangular_bump" / GAUGES[gauge], delimiter=",", skiprows=2)
-    return d[np.argsort(d[:, 0], kind="stable")]
+def measures(dx, end, folder):
+    """The case's [[validation]] measures of the run in ``folder``."""
+    scene = load_scene(CASE, [f"numerics.dx={dx}", f"numerics.end_time={end}"])
+    return V.scene_errors(scene, V.read_probes(folder / "probes.csv"))
 
 
-def arrival(t, depth):
-    """The first time the depth exceeds its initial value (the first sample's, 0 for a dry
-    gauge) by ARRIVAL; NaN if never."""
-    base = depth[0] if depth[0] > ARRIVAL else 0.0
-    k = np.flatnonzero(depth > base + ARRIVAL)
-    return float(t[k[0]]) if k.size else float("nan")
-
-
-def record_arrival(gauge):
-    t, d = record(gauge).T
-    base = 0.15 if gauge == "G20" else 0.0  # the pond's still depth at G20
-    k = np.flatnonzero(d > base + ARRIVAL)
-    return float(t[k[0]]) if k.size else float("nan")
-
-
-def measures(p, end):
-    out = {}
-    for g in GAUGES:
-        t, d = record(g).T
-        keep = t <= end
-        model = np.interp(t[keep], p["time"], p[g])
-        out[g] = {"arrival": arrival(p["time"], p[g]), "record_arrival": record_arrival(g),
-                  "rms": float(np.sqrt(np.mean((model - d[keep]) ** 2)))}
-    return out
+def records(scene):
+    """{gauge: (t, depth)} of the case's data files, in time order."""
+    return {c.probe: V.data_series(scene, c, c.data[0], 0.0) for c in scene.validation}
 
 
 def figure(series, end):
@@ -63,9 +47,9 @@ def figure(series, end):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+    data = records(load_scene(CASE))
     for ax, g in zip(axes, GAUGES):
-        t, d = record(g).T
-        ax.plot(t, d, "k.", ms=3, label="record (CADAM)")
+        ax.plot(*data[g], "k.", ms=3, label="record (CADAM)")
         for dx, p in series:
             ax.plot(p["time"], p[g], lw=1, label=f"dx = {dx:g} m")
         ax.set_ylabel(f"{g} depth (m)")
@@ -82,16 +66,17 @@ def main():
     for dx in args.dx:
         folder = Path(args.runs) / f"dx{dx:g}"
         summary = completed_run(CASE, folder, dx, args.end)
-        p = np.genfromtxt(folder / "probes.csv", delimiter=",", names=True)
-        series.append((dx, p))
-        rows.append((dx, summary, measures(p, args.end)))
-    print(f"Arrival (first rise of {ARRIVAL} m, s) and RMS of the depth up to t = {args.end:g} s (m); "
-          "the record's arrival in the heading")
-    head = " | ".join(f"{g} arrival ({rows[0][2][g]['record_arrival']:.1f}) | {g} RMS" for g in GAUGES)
+        series.append((dx, V.read_probes(folder / "probes.csv")))
+        rows.append((dx, summary, measures(dx, args.end, folder)))
+    print(f"Arrival (s), RMS of the depth up to t = {args.end:g} s (m), the bore's arrival at G4 (s) and "
+          "the mean depth at G20 over 12-30 s (m); the record's in the heading")
+    e = rows[0][2]
+    head = " | ".join(key.replace("_", " ") + (f" ({e[key + '_record']:.{digits}f})" if key + "_record" in e else "")
+                      for key, digits in COLUMNS)
     print(f"| dx (m) | fluid particles | wall-clock (s) | {head} |")
-    print("|---|---|---|" + "---|---|" * len(GAUGES))
+    print("|---|---|---|" + "---|" * len(COLUMNS))
     for dx, s, m in rows:
-        cells = " | ".join(f"{m[g]['arrival']:.1f} | {m[g]['rms']:.3f}" for g in GAUGES)
+        cells = " | ".join(f"{m[key]:.{digits}f}" for key, digits in COLUMNS)
         print(f"| {dx:g} | {s['fluid_particles']} | {s['wall_clock_s']:.0f} | {cells} |")
     figure(series, args.end)
 

@@ -3,6 +3,7 @@ import json
 import shutil
 import sys
 from collections import defaultdict
+from functools import lru_cache
 from pathlib import Path
 
 import matplotlib
@@ -59,26 +60,42 @@ def fmt(pair, digits=2, pct=False):
     return f"{m:.{digits}f} / {w:.{digits}f}"
 
 
-def cells(errors, columns):
-    """Table cells "median / worst" of each column: (measure of one run's errors, the
-    worse of two values, digits, as a percentage)."""
-    return " | ".join(fmt(median_worst([get(e) for e in errors], worst), digits, pct)
-                      for get, worst, digits, pct in columns)
+def cells(errors, columns, at=""):
+    """Table cells "median / worst" of each column over the runs' ``errors`` (as from
+    sph.validation.scene_errors): (the measure's key, the worse of two values, digits,
+    as a percentage); ``at`` a suffix of every key ("@3.37": at one end of the clock)."""
+    return " | ".join(fmt(median_worst([e[key + at] for e in errors], worst), digits, pct)
+                      for key, worst, digits, pct in columns)
 
 
+# the case files' [[validation]] measures in the tables
 MM_COLUMNS = (  # front lead, start delay, error after it, front and height errors
-    (lambda e: e["lead"], min, 2, True), (lambda e: e["delay"][0], max, 2, False),
-    (lambda e: e["delay"][1], max, 2, True), (lambda e: e["front"]["max_relative"], max, 2, True),
-    (lambda e: e["height"]["max_relative"], max, 2, True))
+    ("front_lead", min, 2, True), ("front_delay", max, 2, False), ("front_delayed_max_relative", max, 2, True),
+    ("front_max_relative", max, 2, True), ("height_max_relative", max, 2, True))
 ZHOU_COLUMNS = (  # at P1: rise, mean over the impact, first peak, plateau, second-peak time, noise
-    (lambda e: e["rise"][0], max, 2, False), (lambda e: e["impact"][0], min, 2, False),
-    (lambda e: e["peak"][0][1], max, 2, False), (lambda e: e["plateau"][0], min, 2, False),
-    (lambda e: e["second_peak"][0][0], max, 2, False), (lambda e: e["noise"], max, 3, False))
-GAUGE_COLUMNS = (  # at each end of the clock: the RMS up to T = 6 and over ZHOU_BETWEEN
-    (lambda e: e["H1"]["rms"], max, 3, False), (lambda e: e["H2"]["rms"], max, 3, False),
-    (lambda e: e["H1_between"], max, 3, False), (lambda e: e["H2_between"], max, 3, False))
+    ("P1_rise", max, 2, False), ("P1_impact", min, 2, False), ("P1_peak", max, 2, False),
+    ("P1_plateau", min, 2, False), ("P1_second_peak_time", max, 2, False), ("P1_noise", max, 3, False))
+GAUGE_COLUMNS = (  # at each end of the clock: the RMS up to T = 6 and over T in [3, 5]
+    ("H1_rms", max, 3, False), ("H2_rms", max, 3, False), ("H1_between_rms", max, 3, False),
+    ("H2_between_rms", max, 3, False))
 GAUGE_TIMES = ("H1_arrival", "H2_arrival", "H1_bore")  # the model's, in t sqrt(g/H)
 RECORD_PROBE = "P1"  # the case file's probe at 0.2 H, compared with the pressure record
+
+
+@lru_cache(maxsize=None)
+def case_scene(case, dx):
+    """The case file at the run's dx: its [[validation]] comparisons."""
+    return load_scene(case, [f"numerics.dx={dx}"])
+
+
+def run_errors(case, summary, probes):
+    """A run's measures against the case file's [[validation]] comparisons."""
+    return V.scene_errors(case_scene(case, summary["scene"]["numerics"]["dx"]), probes)
+
+
+def comparisons(scene):
+    """{probe: comparison} of a scene's [[validation]]."""
+    return {c.probe: c for c in scene.validation}
 
 
 def run_facts(members):
@@ -92,10 +109,12 @@ def run_facts(members):
 
 def martin_moyce_section(base, figdir, case):
     column, n2, a = MM[case]
-    exp = V.martin_moyce(column)
+    scene = load_scene(case)
+    series = ("front", "residual_height")
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
-    ax[0].plot(*exp["front"], "ko", label="Martin & Moyce 1952")
-    ax[1].plot(*exp["height"], "ko", label="Martin & Moyce 1952")
+    for i, name in enumerate(series):
+        c = comparisons(scene)[name]
+        ax[i].plot(*V.data_series(scene, c, c.data[0], 0.0), "ko", label="Martin & Moyce 1952")
     rows, notes = [], []
     for (label, scheme), members in ordered(ensembles(base, case)):
         errors = []
@@ -103,12 +122,12 @@ def martin_moyce_section(base, figdir, case):
             if s["status"] != "completed":
                 continue
             dx = s["scene"]["numerics"]["dx"]
-            model = V.martin_moyce_model(p["time"], p["front"], p["residual_height"], a, n2, dx)
-            errors.append(V.martin_moyce_errors(model, exp))
+            errors.append(run_errors(case, s, p))
             if seed == 0:
-                name = f"{scheme}, a/{a / dx:.0f}"
-                ax[0].plot(*model["front"], color=COLOR[scheme], ls=LINE[label], label=name)
-                ax[1].plot(*model["height"], color=COLOR[scheme], ls=LINE[label], label=name)
+                run_scene = case_scene(case, dx)
+                for i, name in enumerate(series):
+                    ax[i].plot(*V.model_series(run_scene, comparisons(run_scene)[name], p), color=COLOR[scheme],
+                               ls=LINE[label], label=f"{scheme}, a/{a / dx:.0f}")
         done, particles, its, clock, failed = run_facts(members)
         dx = members[0][1]["scene"]["numerics"]["dx"]
         rows.append(f"| a/{a / dx:.0f} | {scheme} | {particles} | {done} | {its:.1f} | {clock:.0f} s | "
@@ -160,33 +179,36 @@ def zhou_section(base, figdir):
     """(the pressure table's lines, the gauges' table, notes on the runs that stopped,
     the table at the wall point z = 0.16 m against the frictionless references); saves
     the figure zhou_1999.png. The record at both ends of its clock (ZHOU_T0_RANGE)."""
-    ends = V.ZHOU_T0_RANGE
-    exps = {t0: V.zhou(t0) for t0 in ends}
+    scene = load_scene("zhou_1999")
+    compared = comparisons(scene)
+    ends, _ = V.clock_offsets(compared[RECORD_PROBE].clock)
     refs = V.zhou_references()
     fig, ax = plt.subplots(4, 1, figsize=(9, 13))
     for t0, (marker, color) in zip(ends, ((".", "k"), ("x", "0.5"))):
-        for i, name in enumerate(("H1", "H2", "P")):
-            ax[i].plot(*exps[t0][name], marker, color=color, ms=4, label=f"Zhou et al. 1999 (t0 = {t0} s)")
+        for i, name in enumerate(("H1", "H2", RECORD_PROBE)):
+            ax[i].plot(*V.data_series(scene, compared[name], compared[name].data[0], t0), marker, color=color,
+                       ms=4, label=f"Zhou et al. 1999 (t0 = {t0} s)")
     for (label, ref), color in zip(refs.items(), ("0.55", "0.35", "0.75")):
         ax[3].plot(*V.moving_average(*ref["P"], V.ZHOU_SENSOR_WINDOW), color=color, lw=2, label=label)
     ax[2].plot(*V.moving_average(*V.zhou_marrone_2011(), V.ZHOU_SENSOR_WINDOW), color="0.45", ls="--", lw=1.5,
                label="delta-SPH, H/dx = 320 (Marrone et al. 2011), its probe P1")
-    rows, gauge_rows, notes, point_rows = [], [], [], []
+    rows, gauge_rows, notes, point_rows, record = [], [], [], [], None
     for (label, scheme), members in ordered(ensembles(base, "zhou_1999")):
-        errors, points, tips = {t0: [] for t0 in ends}, [], []
+        errors, points, tips = [], [], []
         for seed, s, p in members:
             if s["status"] != "completed" or RECORD_PROBE not in p.dtype.names:
                 continue
-            model = record_model(p)
-            for t0 in ends:
-                errors[t0].append(V.zhou_errors(model, exps[t0]))
+            errors.append(run_errors("zhou_1999", s, p))
+            record = record or errors[-1]  # the record's own measures are in every run's
             point = point_series(p)
             points.append(None if point is None else V.sensor_measures(*point))
             tips.append(V.front_arrivals(p["time"] * np.sqrt(9.81 / V.ZHOU_H), p["front"],
                                          s["scene"]["tank"]["length"], s["scene"]["numerics"]["dx"]))
             if seed == 0:
                 dx = s["scene"]["numerics"]["dx"]
-                sensor = V.moving_average(*model["P"], V.ZHOU_SENSOR_WINDOW)
+                run_scene = case_scene("zhou_1999", dx)
+                model = {name: V.model_series(run_scene, c, p) for name, c in comparisons(run_scene).items()}
+                sensor = V.moving_average(*model[RECORD_PROBE], compared[RECORD_PROBE].sensor)
                 for i, series in enumerate((model["H1"], model["H2"], sensor)):
                     ax[i].plot(*series, color=COLOR[scheme], ls=LINE[label], lw=1, label=f"{scheme}, dx = {dx} m")
                 if point is not None:
@@ -194,12 +216,11 @@ def zhou_section(base, figdir):
                                lw=1, label=f"{scheme}, dx = {dx} m")
         done, particles, its, clock, failed = run_facts(members)
         dx = members[0][1]["scene"]["numerics"]["dx"]
-        first = errors[ends[0]]
         rows.append(f"| {dx} | {scheme} | {particles} | {done} | {its:.1f} | {clock:.0f} s | "
-                    f"{cells(first, ZHOU_COLUMNS)} |")
-        times = " | ".join(median_range([e[k][0] for e in first]) for k in GAUGE_TIMES)
+                    f"{cells(errors, ZHOU_COLUMNS)} |")
+        times = " | ".join(median_range([e[k] for e in errors]) for k in GAUGE_TIMES)
         gauge_rows.append(f"| {dx} | {scheme} | {times} | "
-                          + " | ".join(cells(errors[t0], GAUGE_COLUMNS) for t0 in ends) + " |")
+                          + " | ".join(cells(errors, GAUGE_COLUMNS, at=f"@{t0:g}") for t0 in ends) + " |")
         notes += [f"- dx = {dx}, {scheme}: {f}" for f in failed]
         points = [m for m in points if m is not None]
         if points:
@@ -218,23 +239,22 @@ def zhou_section(base, figdir):
     fig.tight_layout()
     fig.savefig(figdir / "zhou_1999.png", dpi=90)
     plt.close(fig)
-    rec = {t0: V.zhou_errors(exps[t0], exps[t0]) for t0 in ends}  # the record's own measures
-
-    def span(get, digits=2):
-        return record_span([get(rec[t0]) for t0 in ends], digits)
+    def span(key, digits=2):
+        """The record's value of a measure over the ends of the clock."""
+        return record_span([record[f"{key}_record@{t0:g}"] for t0 in ends], digits) if record else "-"
 
     head = [f"| dx | scheme | fluid particles | completed | iterations/step | wall-clock (median) | "
-            f"rise ({span(lambda e: e['rise'][1])}) | mean over {V.ZHOU_IMPACT[0]}-{V.ZHOU_IMPACT[1]} "
-            f"({span(lambda e: e['impact'][1])}) | first peak ({span(lambda e: e['peak'][1][1])}) | "
-            f"plateau ({span(lambda e: e['plateau'][1])}) | "
-            f"second-peak time ({span(lambda e: e['second_peak'][1][0])}) | pressure noise |",
+            f"rise ({span('P1_rise')}) | mean over {V.ZHOU_IMPACT[0]}-{V.ZHOU_IMPACT[1]} "
+            f"({span('P1_impact')}) | first peak ({span('P1_peak')}) | "
+            f"plateau ({span('P1_plateau')}) | "
+            f"second-peak time ({span('P1_second_peak_time')}) | pressure noise |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     rms = [f"{name} t0 = {t0}" for t0 in ends
            for name in ("H1 RMS", "H2 RMS", f"H1 RMS {V.ZHOU_BETWEEN[0]:g}-{V.ZHOU_BETWEEN[1]:g},",
                         f"H2 RMS {V.ZHOU_BETWEEN[0]:g}-{V.ZHOU_BETWEEN[1]:g},")]
-    gauge_head = [f"| dx | scheme | H1 wets ({span(lambda e: e['H1_arrival'][1])}) | "
-                  f"H2 wets ({span(lambda e: e['H2_arrival'][1])}) | "
-                  f"bore at H1 ({span(lambda e: e['H1_bore'][1])}) | " + " | ".join(rms) + " |",
+    gauge_head = [f"| dx | scheme | H1 wets ({span('H1_arrival')}) | "
+                  f"H2 wets ({span('H2_arrival')}) | "
+                  f"bore at H1 ({span('H1_bore')}) | " + " | ".join(rms) + " |",
                   "|" + "---|" * (5 + len(rms))]
     ref = [V.sensor_measures(*r["P"]) for r in refs.values()]
     refspan = {key: f"{min(m[key] for m in ref):.2f}-{max(m[key] for m in ref):.2f}" for key in POINT_MEASURES}
@@ -331,11 +351,13 @@ def martin_moyce_residuals(base, case):
         if seed != 0 or s["status"] != "completed":
             continue
         dx = s["scene"]["numerics"]["dx"]
-        model = V.martin_moyce_model(p["time"], p["front"], p["residual_height"], a, n2, dx)
-        te, ze = V.martin_moyce(column)["front"]
-        delay, _ = V.best_delay(model["front"], (te, ze))
-        keep = te <= V.MARTIN_MOYCE_UPTO + 1e-12
-        rel = np.interp(te[keep] - delay, *model["front"]) / ze[keep] - 1.0
+        scene = case_scene(case, dx)
+        c = comparisons(scene)["front"]
+        m = next(m for m in c.measures if m.type == "best_delay")
+        te, ze = V.data_series(scene, c, c.data[0], 0.0)
+        delay = run_errors(case, s, p)[f"{c.name}_{m.key}"]
+        keep = te <= m.upto + 1e-12
+        rel = np.interp(te[keep] - delay, *V.model_series(scene, c, p)) / ze[keep] - 1.0
         lo, hi = int(np.argmin(rel)), int(np.argmax(rel))
         return a / dx, delay, (rel[lo], te[keep][lo]), (rel[hi], te[keep][hi])
     return None
@@ -384,17 +406,15 @@ def zhou_gauge_timing(base):
 def zhou_p1_lines(base):
     """The P1 measures' medians over the implicit runs at the case resolution, against
     the record's at the ends of its clock; [] without runs."""
-    model = []
-    for seed, summary, probes in ensembles(base, "zhou_1999").get(("case", "implicit"), []):
-        if summary["status"] == "completed" and RECORD_PROBE in probes.dtype.names:
-            model.append(V.sensor_measures(*record_model(probes)["P"]))
-    if not model:
+    errors = [run_errors("zhou_1999", summary, probes)
+              for seed, summary, probes in ensembles(base, "zhou_1999").get(("case", "implicit"), [])
+              if summary["status"] == "completed" and RECORD_PROBE in probes.dtype.names]
+    if not errors:
         return []
-    m = {k: float(np.median([x[k] for x in model])) for k in ("rise", "impact", "plateau")}
-    rec = [V.zhou(t0)["P"] for t0 in V.ZHOU_T0_RANGE]
-    r = {"rise": record_span([V.first_rise(*x) for x in rec]),
-         "impact": record_span([V.window_mean(*x, V.ZHOU_IMPACT) for x in rec]),
-         "plateau": record_span([V.window_mean(*x, V.ZHOU_PLATEAU) for x in rec])}
+    keys = ("rise", "impact", "plateau")
+    m = {k: float(np.median([e[f"P1_{k}"] for e in errors])) for k in keys}
+    ends = [k.split("@")[1] for k in errors[0] if k.startswith("P1_rise_record@")]
+    r = {k: record_span([errors[0][f"P1_{k}_record@{t0}"] for t0 in ends]) for k in keys}
     return [f"  At P1 (median of the implicit runs at dx = 0.02 m) the pressure rises at T = {m['rise']:.2f}",
             f"  against the record's {r['rise']}, averages {m['impact']:.2f} rho g H over 2.9-3.4 against",
             f"  {r['impact']} and {m['plateau']:.2f} over the plateau against {r['plateau']}."]
@@ -477,26 +497,31 @@ def write_report(base, docs):
         lines += [f"### {case}", ""] + rows + [""] + notes + ([""] if notes else [])
         lines += [f"![{case}](validation/figures/{case}.png)", ""]
     rows, gauge_table, notes, point_table = zhou_section(base, figdir)
-    ends = " and ".join(f"{t0}" for t0 in V.ZHOU_T0_RANGE)
+    zhou = comparisons(load_scene("zhou_1999"))
+    p1, h1 = ({m.key: m for m in zhou[name].measures} for name in (RECORD_PROBE, "H1"))
+    (lo, hi), _ = V.clock_offsets(zhou[RECORD_PROBE].clock)
     lines += ["## Zhou et al. 1999: dam break against a wall", "",
-              f"The gate opens at t0 in [{', '.join(f'{t0}' for t0 in V.ZHOU_T0_RANGE)}] s on the record's clock "
-              "(data/README.md):",
-              f"the record is read at both ends, t0 = {ends} s, and its values in the headings are the",
-              "range over them. The model's wall pressure at the case file's probe P1 (0.2 H, the",
-              f"literature's probe) is read through a sensor of {V.ZHOU_SENSOR_WINDOW} in t sqrt(g/H) (25 ms), the",
-              "digitised record's resolution: rise (first p > 0.25 rho g H), mean over the impact's",
-              f"{list(V.ZHOU_IMPACT)}, first peak (largest within 1 after the rise), plateau (mean over",
-              f"{list(V.ZHOU_PLATEAU)}) and second-peak time (largest in {list(V.ZHOU_SECOND_PEAK)}). Noise: RMS",
-              "of the raw pressure minus its moving average over 0.2. Times in t sqrt(g/H), pressures",
-              "in rho g H.", ""]
+              f"The gate opens at t0 in [{lo}, {hi}] s on the record's clock (data/README.md): the record",
+              f"is read at both ends, t0 = {lo} and {hi} s, and its values in the headings are the range",
+              "over them. The measures are the case file's `[[validation]]` comparisons (docs/outputs.md).",
+              "The model's wall pressure at the case file's probe P1 (0.2 H, the literature's probe) is",
+              f"read through a sensor of {zhou[RECORD_PROBE].sensor:g} in t sqrt(g/H) (25 ms), the digitised "
+              "record's resolution:",
+              f"rise (p > {p1['rise'].level:g} rho g H), mean over the impact's {list(p1['impact'].window)}, first "
+              f"peak (largest within {p1['peak'].window[1]:g}",
+              f"after the rise), plateau (mean over {list(p1['plateau'].window)}) and second-peak time (largest in "
+              f"{list(p1['second_peak'].window)}).",
+              f"Noise: RMS of the raw pressure minus its moving average over {p1['noise'].width:g}. Times in "
+              "t sqrt(g/H), pressures in rho g H.", ""]
     lines += rows + [""] + notes + ([""] if notes else [])
     lines += ["The gauges H1, H2 (the case file's `depth` probes: the wetted length of the vertical",
-              f"through the gauge, docs/outputs.md): when each first wets (h > {V.ZHOU_WET} H, held for",
-              f"{V.ZHOU_WET_HOLD}; sph.validation.first_arrival), when the reflected bore reaches H1 (h",
-              f"{V.ZHOU_BORE_RISE} H above its mean over {list(V.ZHOU_BETWEEN)}, after T = {V.ZHOU_BORE_AFTER:g};",
-              "sph.validation.bore_arrival), each the median and range of the ensemble; the RMS of",
-              f"(h_model - h_exp)/H up to T = {V.ZHOU_UPTO:g} and over {list(V.ZHOU_BETWEEN)} (between the surge",
-              "and the reflected bore) at each end of the clock, median / worst:", ""]
+              f"through the gauge, docs/outputs.md): when each first wets (h > {h1['arrival'].level:g} H, held for",
+              f"{h1['arrival'].hold:g}), when the reflected bore reaches H1 (h {h1['bore'].level:g} H above its "
+              f"mean over {list(h1['bore'].baseline)},",
+              f"after T = {h1['bore'].after:g}), each the median and range of the ensemble; the RMS of (h_model - "
+              f"h_exp)/H up to T = {h1['rms'].upto:g}",
+              f"and over {list(h1['between_rms'].window)} (between the surge and the reflected bore) at each end "
+              "of the clock, median / worst:", ""]
     lines += gauge_table + [""]
     if point_table:
         lines += ["At the wall point z = 0.16 m (the case file's `pressure` probe P_point, the",
