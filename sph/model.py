@@ -51,6 +51,8 @@ class Pass:
     u_k: np.ndarray  # the velocity iterate
     p_k: np.ndarray  # the pressure iterate (None before the first solve)
     dt: float
+    r_k: np.ndarray = None  # the positions of the geometry
+    time: float = 0.0  # when the body forces act (the step's middle)
 
 
 class Gravity:
@@ -62,6 +64,26 @@ class Gravity:
 
     def acceleration(self, ps):
         return np.broadcast_to(self.g, ps.u_k.shape)
+
+
+class TankFrame:
+    """Gravity and the apparent accelerations of a moving tank's frame, on every fluid
+    and wall particle (sph.motion.frame_acceleration): R(-theta)(g - d'') - alpha k x r
+    + omega^2 r - 2 omega k x u, at the step's middle."""
+
+    def __init__(self, g, motion, tank, end_time):
+        from .motion import extremes
+        self.g = np.asarray(g, dtype=float)
+        self.motion = motion
+        corners = np.array([[0.0, 0.0], [tank.length, 0.0], [tank.length, tank.height], [0.0, tank.height]])
+        speed, accel = extremes(motion, corners, end_time)
+        self.unit = Unit("momentum", "tank frame", "fluid, wall",
+                         f"g = ({self.g[0]:g}, {self.g[1]:g}) m/s^2 in the frame of the tank's {motion.type} motion "
+                         f"(its corners' largest speed {speed:.3g} m/s, acceleration {accel:.3g} m/s^2)")
+
+    def acceleration(self, ps):
+        from .motion import frame_acceleration, kinematics
+        return frame_acceleration(kinematics(self.motion, ps.time), self.g, ps.r_k, ps.u_k)
 
 
 class Viscosity:
@@ -199,7 +221,10 @@ def build_model(scene, particles, fluid, wall_velocity):
     the walls' velocity (sph.stepping.wall_velocity)."""
     f, ph, n = scene.fluid, scene.physics, scene.numerics
     terms, implicit = [], []
-    if np.any(np.asarray(f.gravity) != 0.0):
+    motion = scene.tank.motion if scene.tank is not None else None
+    if motion is not None:
+        terms.append(TankFrame(f.gravity, motion, scene.tank, n.end_time))
+    elif np.any(np.asarray(f.gravity) != 0.0):
         terms.append(Gravity(f.gravity))
     viscosity = None
     if f.viscosity > 0.0 or ph.artificial_viscosity > 0.0:

@@ -31,6 +31,28 @@ Scene file layout and defaults (``required`` keys have no default)::
     height = <required>                 # > 0 (side walls)
     lid = false
     lid_velocity = 0.0                  # nonzero only with lid = true (and no [[walls]])
+    [tank.motion]                       # optional: the tank (with its walls and bodies) moves
+                                        # rigidly from its scene position; the fluid is followed
+                                        # in its frame, so probes are read in the tank's frame
+                                        # (as gauges fixed to it) and frames in the lab's (sph.motion)
+    type = <required>                   # "table" | "harmonic" | "velocity"
+    file = <required>                   # table: a .csv beside the scene file, rows t [s], x [m],
+                                        # y [m], angle [deg] (after header lines; >= 2 rows, times
+                                        # increasing), a cubic spline through them, held at the
+                                        # first row before it and at the last after it
+    pivot = [0.0, 0.0]                  # table, harmonic: the rotation's centre (m, scene
+                                        # coordinates); the angle counter-clockwise
+    amplitude = [0.0, 0.0]              # harmonic: d = r(t) amplitude sin(2 pi t / period + phase)
+    angle_amplitude = 0.0               # harmonic: the angle's amplitude (deg), the same law
+    period = <required>                 # harmonic: > 0 (s)
+    phase = 0.0                         # harmonic: deg
+    ramp = <by type>                    # harmonic: >= 0 periods (default 0) over which r(t) rises
+                                        # smoothly from 0 to 1; velocity: > 0 s (required), the
+                                        # time over which the speed rises and falls
+    velocity = <required>               # velocity: [vx, vy] (m/s), reached over ramp after start,
+    start = 0.0                         # velocity: >= 0 (s)
+    stop = <required>                   # velocity: the time the tank is at rest again (s),
+                                        # >= start + 2 ramp
     [[walls]]                           # optional, any number of wall bodies (in a [tank] or alone)
     name = <required>                   # unique, non-empty, not a [tank] wall's name ("left",
                                         # "right", "bottom", "lid"); probes name it
@@ -40,6 +62,8 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # from the first point to the last, the solid on its
                                         # right; true: a polygon (>= 3 points), a solid at least
                                         # dx thick, the fluid outside it
+    motion = ...                        # not supported on a body (refused, naming the key);
+                                        # [tank.motion] moves the whole tank
     [[water]]                           # at least one: x and y, or points
     x = <required>                      # x0 < x1, inside the tank, >= 4 dx wide
     y = <required>                      # y0 < y1, inside the tank, >= 4 dx tall
@@ -301,13 +325,25 @@ _PROBE_EXTRA_KEYS = {
     "divergence": (),
 }
 
+#: Prescribed motions (sph.motion) and the keys of each type beyond ``type``.
+MOTION_TYPES = ("table", "harmonic", "velocity")
+MOTION_TYPE_KEYS = {
+    "table": ("file", "pivot"),
+    "harmonic": ("amplitude", "angle_amplitude", "period", "phase", "ramp", "pivot"),
+    "velocity": ("velocity", "start", "stop", "ramp"),
+}
+MOTION_KEYS = ("type", "file", "pivot", "amplitude", "angle_amplitude", "period", "phase", "ramp", "velocity",
+               "start", "stop")
+
 # Known keys of every table, by schema path ("[]" marks an array of tables).
 _KNOWN_KEYS: dict[str, tuple[str, ...]] = {
     "": ("name", "description", "fluid", "tank", "walls", "water", "numerics", "physics",
          "surface", "output", "probes", "validation"),
     "fluid": ("density", "viscosity", "gravity"),
-    "tank": ("length", "height", "lid", "lid_velocity"),
-    "walls[]": ("name", "points", "closed"),
+    "tank": ("length", "height", "lid", "lid_velocity", "motion"),
+    "tank.motion": MOTION_KEYS,
+    "walls[]": ("name", "points", "closed", "motion"),
+    "walls[].motion": MOTION_KEYS,
     "water[]": ("x", "y", "points"),
     "numerics": ("dx", "h_over_dx", "scheme", "operators", "weight", "kernel",
                  "courant", "end_time", "tolerance", "max_iterations", "relaxation",
@@ -341,11 +377,30 @@ class Fluid:
 
 
 @dataclass(frozen=True, kw_only=True)
+class Motion:
+    """A prescribed rigid motion (sph.motion); the keys that do not apply to its type
+    are None."""
+
+    type: str
+    file: str | None = None  # table: the file's absolute path
+    pivot: tuple[float, float] | None = None  # table, harmonic (m)
+    amplitude: tuple[float, float] | None = None  # harmonic (m)
+    angle_amplitude: float | None = None  # harmonic (deg)
+    period: float | None = None  # harmonic (s)
+    phase: float | None = None  # harmonic (deg)
+    ramp: float | None = None  # harmonic (periods), velocity (s)
+    velocity: tuple[float, float] | None = None  # velocity (m/s)
+    start: float | None = None  # velocity (s)
+    stop: float | None = None  # velocity (s)
+
+
+@dataclass(frozen=True, kw_only=True)
 class Tank:
     length: float
     height: float
     lid: bool = False
     lid_velocity: float = 0.0
+    motion: Motion | None = None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -356,6 +411,7 @@ class Wall:
     name: str
     points: tuple[tuple[float, float], ...]
     closed: bool = False
+    motion: Motion | None = None
 
     @property
     def length(self) -> float:
@@ -766,18 +822,20 @@ def _display_path(schema: str, name: str) -> str:
 # --------------------------------------------------------------------------- #
 
 
-def parse_scene(raw: Mapping[str, Any]) -> Scene:
-    """Validate a scene dict (as read from TOML, or from ``Scene.to_dict()``).
+def parse_scene(raw: Mapping[str, Any], base: str | os.PathLike | None = None) -> Scene:
+    """Validate a scene dict (as read from TOML, or from ``Scene.to_dict()``); a motion
+    table's file is found relative to ``base`` (the scene file's folder; None: the
+    working directory).
 
     Raises :class:`SceneError` naming the first offending key.
     """
     try:
-        return _parse(raw)
+        return _parse(raw, Path(base) if base is not None else Path.cwd())
     except RecursionError:
         raise SceneError("", "scene is nested too deeply") from None
 
 
-def _parse(raw: Any) -> Scene:
+def _parse(raw: Any, base: Path) -> Scene:
     top = _Table(raw, "", "")
 
     name = top.string("name")
@@ -790,9 +848,9 @@ def _parse(raw: Any) -> Scene:
 
     fluid = _parse_fluid(top.table("fluid", "fluid"))
     numerics = _parse_numerics(top.table("numerics", "numerics"))
-    walls = _parse_walls(top.raw("walls", []), numerics.dx)
+    walls = _parse_walls(top.raw("walls", []), numerics.dx, base)
     if "tank" in top.data or not walls:
-        tank = _parse_tank(top.table("tank", "tank"))
+        tank = _parse_tank(top.table("tank", "tank"), base)
     else:
         tank = None
     if walls and tank is not None and tank.lid_velocity != 0.0:
@@ -826,7 +884,7 @@ def _parse_fluid(t: _Table) -> Fluid:
     )
 
 
-def _parse_tank(t: _Table) -> Tank:
+def _parse_tank(t: _Table, base: Path) -> Tank:
     length = t.number("length", lo=0.0, lo_open=True)
     height = t.number("height", lo=0.0, lo_open=True)
     lid = t.boolean("lid", False)
@@ -835,7 +893,8 @@ def _parse_tank(t: _Table) -> Tank:
         raise SceneError(t.sub("lid_velocity"),
                          f"{_fmt(lid_velocity)} needs a lid: set tank.lid = true "
                          f"or tank.lid_velocity = 0")
-    return Tank(length=length, height=height, lid=lid, lid_velocity=lid_velocity)
+    motion = _parse_motion(t.table("motion", "tank.motion"), base) if "motion" in t.data else None
+    return Tank(length=length, height=height, lid=lid, lid_velocity=lid_velocity, motion=motion)
 
 
 def _points(key: str, value: Any, closed: bool, dx: float, what: str) -> tuple[tuple[float, float], ...]:
@@ -865,7 +924,7 @@ def _points(key: str, value: Any, closed: bool, dx: float, what: str) -> tuple[t
     return pts
 
 
-def _parse_walls(value: Any, dx: float) -> tuple[Wall, ...]:
+def _parse_walls(value: Any, dx: float, base: Path) -> tuple[Wall, ...]:
     if not isinstance(value, (list, tuple)):
         raise SceneError("walls", f"expected an array of tables ([[walls]] with name and points), "
                                   f"got {_describe(value)}")
@@ -888,8 +947,66 @@ def _parse_walls(value: Any, dx: float) -> tuple[Wall, ...]:
         points = _points(t.sub("points"), t.raw("points"), closed, dx, what)
         if closed:
             _check_solid_thickness(t.sub("points"), points, dx)
+        if "motion" in t.data:
+            _parse_motion(t.table("motion", "walls[].motion"), base)
+            raise SceneError(t.sub("motion"), "a moving wall body is not supported; [tank.motion] moves the "
+                                              "whole tank (with its walls and bodies)")
         walls.append(Wall(name=name, points=points, closed=closed))
     return tuple(walls)
+
+
+def _parse_motion(t: _Table, base: Path) -> Motion:
+    """A ``motion`` table: its type's keys checked, a table file read and checked."""
+    mtype = t.choice("type", MOTION_TYPES)
+    allowed = MOTION_TYPE_KEYS[mtype]
+    for k in t.data:
+        if k != "type" and k not in allowed:
+            raise SceneError(t.sub(k), f"not a key of a {mtype!r} motion; its keys: {', '.join(allowed)}")
+    if mtype == "table":
+        return Motion(type=mtype, file=_motion_table(t, base), pivot=_pair(t.sub("pivot"), t.raw("pivot", [0.0, 0.0])))
+    if mtype == "harmonic":
+        return Motion(type=mtype, amplitude=_pair(t.sub("amplitude"), t.raw("amplitude", [0.0, 0.0])),
+                      angle_amplitude=t.number("angle_amplitude", 0.0),
+                      period=t.number("period", lo=0.0, lo_open=True), phase=t.number("phase", 0.0),
+                      ramp=t.number("ramp", 0.0, lo=0.0), pivot=_pair(t.sub("pivot"), t.raw("pivot", [0.0, 0.0])))
+    start = t.number("start", 0.0, lo=0.0)
+    ramp = t.number("ramp", lo=0.0, lo_open=True)
+    stop = t.number("stop")
+    if stop < start + 2.0 * ramp:
+        raise SceneError(t.sub("stop"), f"must be >= start + 2 ramp = {_fmt(start + 2.0 * ramp)} (the speed "
+                                        f"rises over one ramp and falls over another), got {_fmt(stop)}")
+    return Motion(type=mtype, velocity=_pair(t.sub("velocity"), t.raw("velocity")), start=start, stop=stop,
+                  ramp=ramp)
+
+
+def _motion_table(t: _Table, base: Path) -> str:
+    """The absolute path of a motion table (relative to the scene file's folder),
+    checked: readable, at least 2 rows of 4 finite numbers, times increasing."""
+    import numpy as np
+
+    from .motion import TABLE_COLUMNS, read_table
+
+    key = t.sub("file")
+    name = _string(key, t.raw("file"))
+    path = (base / name).resolve()
+    try:
+        rows = read_table(path)
+    except OSError as exc:
+        raise SceneError(key, f"cannot read {str(path)!r}: {exc.strerror or exc}") from None
+    except ValueError as exc:
+        raise SceneError(key, f"{str(path)!r}: {exc}") from None
+    if rows.shape[0] < 2:
+        raise SceneError(key, f"{str(path)!r} has {rows.shape[0]} row(s) of numbers; a motion table needs at least "
+                              f"2 ({', '.join(TABLE_COLUMNS)})")
+    bad = ~np.isfinite(rows).all(axis=1)
+    if bad.any():
+        raise SceneError(key, f"{str(path)!r}: row {int(np.argmax(bad)) + 1} is not finite (NaN or infinite)")
+    back = np.flatnonzero(np.diff(rows[:, 0]) <= 0.0)
+    if back.size:
+        i = int(back[0]) + 1
+        raise SceneError(key, f"{str(path)!r}: the times must increase; row {i + 1} (t = {_fmt(rows[i, 0])}) "
+                              f"does not follow row {i} (t = {_fmt(rows[i - 1, 0])})")
+    return str(path)
 
 
 def _check_solid_thickness(key: str, points: tuple[tuple[float, float], ...], dx: float) -> None:
@@ -1724,6 +1841,6 @@ def load_scene(path: str | os.PathLike, overrides: Iterable[str] = ()) -> Scene:
     except (ValueError, RecursionError) as exc:
         raise SceneError("", f"cannot read TOML: {exc}", source=source) from None
     try:
-        return parse_scene(apply_overrides(raw, overrides))
+        return parse_scene(apply_overrides(raw, overrides), base=Path(source).parent)
     except SceneError as exc:
         raise SceneError(exc.key, exc.problem, source=source) from None

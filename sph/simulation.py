@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .motion import kinematics, rotation
 from .output import (
     PROBES_NAME,
     FrameWriter,
@@ -135,13 +136,27 @@ def wall_pressure_gap(stepper, state, geom):
 
 
 def frame_data(stepper, state, geom, div):
-    return {
+    """A frame's fields; in a moving tank ``velocity`` in the lab's frame and
+    ``velocity_tank`` relative to the tank."""
+    data = {
         "pressure": state.pressure,
         "velocity": state.velocity,
         "kind": stepper.kind.astype(np.int32),
         "free_surface": (geom.free_surface if geom is not None else np.zeros(stepper.kind.shape, bool)).astype(np.int32),
         "divergence": div if div is not None else np.full(stepper.kind.shape, np.nan),
     }
+    if stepper.tank_motion is not None:
+        k = kinematics(stepper.tank_motion, state.time)
+        data["velocity"] = state.velocity @ rotation(k.theta).T + k.velocity(state.positions)
+        data["velocity_tank"] = state.velocity
+    return data
+
+
+def lab_positions(stepper, state):
+    """The particles' positions in the lab's frame (a moving tank's frame moved with it)."""
+    if stepper.tank_motion is None:
+        return state.positions
+    return kinematics(stepper.tank_motion, state.time).position(state.positions)
 
 
 def check_state(stepper, state, speed_limit):
@@ -362,7 +377,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         probes = ProbeWriter(out, names)
         diags = ProbeWriter(out, DIAGNOSTICS, filename="diagnostics.csv")
         geom0 = stepper.geometry(state.positions)
-        frames.write(0.0, state.positions, frame_data(stepper, state, geom0, None))
+        frames.write(0.0, lab_positions(stepper, state), frame_data(stepper, state, geom0, None))
         next_out = 1
     speed_limit = blow_up_speed(scene)
 
@@ -438,7 +453,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             stats.wall_clock = time.perf_counter() - wall0
             framed = False
             if next_out < len(times) and state.time >= times[next_out] - 1e-12 * max(1.0, end):
-                frames.write(state.time, state.positions, frame_data(stepper, state, *last))
+                frames.write(state.time, lab_positions(stepper, state), frame_data(stepper, state, *last))
                 next_out += 1
                 framed = True
             c = scene.output
@@ -469,7 +484,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         # the last step whose outputs are complete: after an error or an interrupt
         # while a step's outputs were written, the last checkpoint written stands
         if (failure is None or phase == "step") and (not frames.frames or frames.frames[-1][0] < state.time):
-            frames.write(state.time, state.positions, frame_data(stepper, state, *last))
+            frames.write(state.time, lab_positions(stepper, state), frame_data(stepper, state, *last))
         if phase == "step":
             checkpoint_now()
         result = summary(status, message)

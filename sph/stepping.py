@@ -32,6 +32,7 @@ from .acceleration import AndersonMixer
 from .domain import WallsDomain, scene_domain
 from .geometry import build_geometry, geometry_params
 from .memory import keep_freed_memory
+from .motion import kinematics, rotation
 from .neighbours import VerletList
 from .particles import FLUID, WALL, WALL_IDS
 from .model import Pass, build_model, describe
@@ -127,11 +128,14 @@ class Stepper:
         self.g = np.asarray(f.gravity, dtype=float)
         self.dx = n.dx
         self.u_wall = wall_velocity(particles, scene.lid_velocity)
+        # a moving tank: the fluid is followed in the tank's frame (sph.motion)
+        self.tank_motion = scene.tank.motion if scene.tank is not None else None
         self.implicit = n.scheme == "implicit"
         self.pressure_scale = scene.pressure_scale
         self.margin = 0.5 * n.dx
         g_abs = self.g_abs = float(np.linalg.norm(self.g))
-        self.startup_speed = np.sqrt(2.0 * g_abs * scene.startup_length) if g_abs > 0 else 0.0
+        g_frame = g_abs if self.tank_motion is None else self._largest_frame_gravity(scene)
+        self.startup_speed = np.sqrt(2.0 * g_frame * scene.startup_length) if g_frame > 0 else 0.0
         self.surface_distance = (scene.surface.distance * n.dx
                                  if scene.surface.condition == "extrapolated" else None)
         # the momentum terms the scene asks for, each one unit (sph.model)
@@ -189,9 +193,10 @@ class Stepper:
         return dt
 
     # --- one pass of the predictor, pressure solve and corrector ------------------
-    def _pass(self, geom, r_n, u_n, u_k, p_k, dt, reuse=None, guess=None):
+    def _pass(self, geom, r_n, u_n, u_k, p_k, dt, reuse=None, guess=None, r_k=None, t=0.0):
         sc = self.scene
-        ps = Pass(geom, u_k, p_k, dt)
+        ps = Pass(geom, u_k, p_k, dt, r_n if r_k is None else r_k, t)
+        gravity = self.gravity_at(t)
         acc = np.zeros_like(u_k)
         viscous = None
         for term in self.terms:  # the explicit momentum terms (sph.model)
@@ -210,9 +215,9 @@ class Stepper:
         if viscous is not None and self.wall_viscous_rhs:
             self._wall_viscous = max(self._wall_viscous, self._wall_row_viscous(geom, viscous))
         if not self.wall_viscous_rhs:
-            u_star[self.wall] = self.u_wall[self.wall] + dt * self.g
+            u_star[self.wall] = self.u_wall[self.wall] + dt * gravity
         u_star[geom.dry] = self.u_wall[geom.dry]
-        rhs = pressure_rhs(geom, self.kind, self.normals, u_star, self.u_wall, self.rho, dt, self.g)
+        rhs = pressure_rhs(geom, self.kind, self.normals, u_star, self.u_wall, self.rho, dt, gravity)
         # the solve starts from the last pass's fresh pressure (p_k lags it when relaxed)
         p, info = self._solve(geom, rhs, p_k if guess is None else guess, dt, reuse)
         grad_p = geom.ops.gradient(p)
@@ -224,7 +229,7 @@ class Stepper:
         # and there acts as a source and a sink; projecting u again with the same matrix
         # (preconditioner reused) takes most of it out.
         for _ in range(sc.numerics.projections - 1):
-            rhs = pressure_rhs(geom, self.kind, self.normals, u, self.u_wall, self.rho, dt, self.g, correction=True)
+            rhs = pressure_rhs(geom, self.kind, self.normals, u, self.u_wall, self.rho, dt, gravity, correction=True)
             phi, more = self._solve(geom, rhs, None, dt, reuse)
             info.iterations += more.iterations
             grad_phi = geom.ops.gradient(phi)
@@ -241,6 +246,26 @@ class Stepper:
         if held is not None:
             r[held] = target[held]
         return p, u, r, info
+
+    def _largest_frame_gravity(self, scene, samples=2001):
+        """The largest |g| of a moving tank's frame over the run, its apparent
+        accelerations at the tank's far corner included (the start-up speed's g)."""
+        span = float(np.hypot(scene.tank.length, scene.tank.height))
+        largest = 0.0
+        for t in np.linspace(0.0, scene.numerics.end_time, samples):
+            k = kinematics(self.tank_motion, t)
+            g = float(np.linalg.norm(rotation(-k.theta) @ (self.g - k.a)))
+            largest = max(largest, g + (abs(k.alpha) + k.omega**2) * span)
+        return largest
+
+    def gravity_at(self, t):
+        """The uniform gravity of the fluid's frame at time t: g, or in a moving tank's
+        frame R(-theta)(g - d'') (sph.motion.frame_acceleration: the contact-line rows'
+        hydrostatic differences and the paper's wall rows)."""
+        if self.tank_motion is None:
+            return self.g
+        k = kinematics(self.tank_motion, t)
+        return rotation(-k.theta) @ (self.g - k.a)
 
     def _wall_row_viscous(self, geom, viscous):
         """Largest |n_i . nu L_i(u)| over the wall rows (wet, not contact-line) in g."""
@@ -411,7 +436,7 @@ class Stepper:
                 geom = self.geometry(r_k, first if self.freeze else None)
             first = first or geom
             t1 = time.perf_counter()
-            p_t, u_t, r_t, info = self._pass(geom, r_n, u_n, u_k, p_k, dt, reuse, guess)
+            p_t, u_t, r_t, info = self._pass(geom, r_n, u_n, u_k, p_k, dt, reuse, guess, r_k, state.time + 0.5 * dt)
             guess = p_t
             t_geom += t1 - t0
             gmres += info.iterations

@@ -1,0 +1,246 @@
+"""Prescribed motions (sph.motion) and a tank that moves: its kinematics, its scene keys,
+and the flow in its frame."""
+import json
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from sph.cli import main
+from sph.motion import frame_acceleration, kinematics, rotation
+from sph.output import read_pvd
+from sph.scene import Motion, SceneError, load_scene, parse_scene
+from sph.simulation import run
+from sph.validation import read_probes
+
+RHO, G = 1000.0, 9.81
+
+
+def write_table(path, t, x, y=None, angle=None):
+    y = np.zeros_like(t) if y is None else y
+    angle = np.zeros_like(t) if angle is None else angle
+    path.write_text("t_s,x_m,y_m,angle_deg\n" + "".join(f"{a:.17g},{b:.17g},{c:.17g},{d:.17g}\n" for a, b, c, d in
+                                                        zip(t, x, y, angle)))
+    return path
+
+
+def motions(tmp_path):
+    t = np.linspace(0.0, 2.0, 201)
+    table = write_table(tmp_path / "table.csv", t, 0.05 * np.sin(3.0 * t) ** 2, 0.02 * t**3,
+                        10.0 * np.sin(2.0 * t) ** 2)
+    return [Motion(type="harmonic", amplitude=(0.03, -0.01), angle_amplitude=4.0, period=0.8, phase=30.0, ramp=1.5,
+                   pivot=(0.2, 0.1)),
+            Motion(type="velocity", velocity=(0.4, -0.1), start=0.2, stop=1.6, ramp=0.3, pivot=(0.0, 0.0)),
+            Motion(type="table", file=str(table), pivot=(0.5, 0.0))]
+
+
+def test_velocities_and_accelerations_are_the_displacements_derivatives(tmp_path):
+    """Central differences of d, theta and of their rates against the rates and the
+    accelerations kinematics() gives, for each motion type, and of a body point's
+    position against its velocity and acceleration."""
+    e = 1e-5
+    x = np.array([[0.7, 0.3], [-0.2, 0.5]])
+    for m in motions(tmp_path):
+        for t in (0.35, 0.9, 1.37):
+            k, before, after = kinematics(m, t), kinematics(m, t - e), kinematics(m, t + e)
+            np.testing.assert_allclose(k.v, (after.d - before.d) / (2 * e), atol=1e-8)
+            np.testing.assert_allclose(k.a, (after.v - before.v) / (2 * e), atol=1e-6)
+            assert k.omega == pytest.approx((after.theta - before.theta) / (2 * e), abs=1e-8)
+            assert k.alpha == pytest.approx((after.omega - before.omega) / (2 * e), abs=1e-6)
+            np.testing.assert_allclose(k.velocity(x), (after.position(x) - before.position(x)) / (2 * e), atol=1e-8)
+            np.testing.assert_allclose(k.acceleration(x), (after.velocity(x) - before.velocity(x)) / (2 * e),
+                                       atol=1e-6)
+
+
+def test_a_harmonic_motion_starts_from_rest_and_a_pushed_body_stops():
+    h = Motion(type="harmonic", amplitude=(0.1, 0.0), angle_amplitude=5.0, period=1.0, phase=90.0, ramp=2.0,
+               pivot=(0.0, 0.0))
+    k = kinematics(h, 0.0)
+    assert np.all(k.d == 0) and np.all(k.v == 0) and np.all(k.a == 0) and k.theta == k.omega == k.alpha == 0.0
+    late = kinematics(h, 2.25)  # past the ramp: the full amplitude, a quarter period on from the phase's peak
+    assert late.d[0] == pytest.approx(0.1 * np.sin(2 * np.pi * 2.25 + np.pi / 2), abs=1e-12)
+    v = Motion(type="velocity", velocity=(0.5, 0.0), start=1.0, stop=4.0, ramp=0.5, pivot=(0.0, 0.0))
+    assert kinematics(v, 0.5).d[0] == 0.0 and kinematics(v, 2.0).v[0] == 0.5 and kinematics(v, 2.0).a[0] == 0.0
+    end = kinematics(v, 5.0)
+    assert end.v[0] == 0.0 and end.d[0] == pytest.approx(0.5 * (4.0 - 1.0 - 0.5), rel=1e-12)
+
+
+def test_a_table_holds_its_ends_and_interpolates_a_cubic_exactly(tmp_path):
+    t = np.linspace(0.0, 1.0, 6)
+    m = Motion(type="table", file=str(write_table(tmp_path / "m.csv", t, 0.3 * t**3 - t, angle=20.0 * t)),
+               pivot=(0.0, 0.0))
+    k = kinematics(m, 0.37)
+    assert k.d[0] == pytest.approx(0.3 * 0.37**3 - 0.37, abs=1e-12) and k.a[0] == pytest.approx(1.8 * 0.37, abs=1e-9)
+    assert k.theta == pytest.approx(np.radians(20.0 * 0.37), abs=1e-12)
+    after = kinematics(m, 1.5)
+    assert after.d[0] == pytest.approx(-0.7, abs=1e-12) and np.all(after.v == 0.0) and after.omega == 0.0
+
+
+def test_the_frame_acceleration_of_a_rotating_tank():
+    """Gravity turned into the tank's frame, the frame's own acceleration taken off, the
+    centrifugal term outward, Euler's and Coriolis' across."""
+    m = Motion(type="harmonic", amplitude=(0.0, 0.0), angle_amplitude=30.0, period=4.0, phase=0.0, ramp=0.0,
+               pivot=(1.0, 0.0))
+    k = kinematics(m, 0.5)
+    x, u = np.array([[2.0, 0.0]]), np.array([[0.0, 1.0]])
+    a = frame_acceleration(k, (0.0, -G), x, u)
+    expected = rotation(-k.theta) @ np.array([0.0, -G]) - k.alpha * np.array([0.0, 1.0]) \
+        + k.omega**2 * np.array([1.0, 0.0]) - 2.0 * k.omega * np.array([-1.0, 0.0])
+    np.testing.assert_allclose(a[0], expected, rtol=1e-14)
+    assert k.omega > 0 and k.alpha < 0  # (30 deg sin(pi t / 2) at t = 0.5)
+
+
+def accelerated_box(tmp_path, a=2.0):
+    t = np.arange(0.0, 2.0001, 0.05)
+    write_table(tmp_path / "accel.csv", t, 0.5 * a * t * t)
+    return {"name": "accelerated_box", "fluid": {"density": RHO},
+            "tank": {"length": 0.5, "height": 0.5, "lid": True, "motion": {"type": "table", "file": "accel.csv"}},
+            "water": [{"x": [0.0, 0.5], "y": [0.0, 0.5]}], "surface": {"free_surface": False},
+            "numerics": {"dx": 0.025, "end_time": 1.0}, "output": {"interval": 0.25},
+            "probes": [{"type": "pressure", "name": n, "x": x, "y": y}
+                       for n, x, y in (("left", 0.1, 0.25), ("right", 0.4, 0.25), ("low", 0.25, 0.1),
+                                       ("high", 0.25, 0.4))]}
+
+
+def test_a_closed_tank_accelerated_uniformly_holds_the_hydrostatic_pressure_of_g_minus_a(tmp_path):
+    """A closed tank full of water, pushed along x at a = 2 m/s^2 from rest (a motion
+    table, its file beside the scene): the pressure's differences across it are
+    rho (g - a) . dr to 0.1%, the water stays at rest in the tank (max speed relative to
+    it <= 1e-3 sqrt(g H) after 1 s), and the frames show the tank moved by a t^2 / 2 with
+    the water moving with it."""
+    a = 2.0
+    raw = accelerated_box(tmp_path, a)
+    scene = parse_scene(raw, base=tmp_path)
+    assert scene.tank.motion.file == str((tmp_path / "accel.csv").resolve())
+    assert run(scene, tmp_path / "run", quiet=True)["status"] == "completed"
+    p = read_probes(tmp_path / "run" / "probes.csv")
+    assert p["left"][-1] - p["right"][-1] == pytest.approx(RHO * a * 0.3, rel=1e-3)
+    assert p["low"][-1] - p["high"][-1] == pytest.approx(RHO * G * 0.3, rel=1e-3)
+    time, name = read_pvd(tmp_path / "run" / "particles.pvd")[-1]
+    frame = pv.read(tmp_path / "run" / name)
+    assert time == pytest.approx(1.0)
+    assert np.max(np.linalg.norm(frame.point_data["velocity_tank"], axis=1)) <= 1e-3 * np.sqrt(G * 0.5)
+    first = pv.read(tmp_path / "run" / read_pvd(tmp_path / "run" / "particles.pvd")[0][1])
+    np.testing.assert_allclose(frame.points[:, 0] - first.points[:, 0], 0.5 * a * time**2, atol=1e-6)
+    np.testing.assert_allclose(frame.point_data["velocity"][:, 0], a * time, atol=1e-3 * np.sqrt(G * 0.5))
+
+
+def test_a_dam_break_in_a_tank_moving_at_constant_velocity_flows_as_at_rest(tmp_path):
+    """The same dam break in a tank at rest and in one moving at 0.7 m/s (a table of
+    x = 0.7 t): the flow relative to the tank agrees within 1e-6 of its largest speed;
+    the frames' velocities differ by the tank's."""
+    still = load_scene("martin_moyce_square", ["numerics.dx=0.0057", "numerics.end_time=0.05",
+                                               "output.interval=0.05"])
+    t = np.linspace(0.0, 1.0, 11)
+    write_table(tmp_path / "glide.csv", t, 0.7 * t)
+    raw = still.to_dict()
+    raw["tank"]["motion"] = {"type": "table", "file": "glide.csv"}
+    moving = parse_scene(raw, base=tmp_path)
+    for scene, out in ((still, "still"), (moving, "moving")):
+        assert run(scene, tmp_path / out, quiet=True)["status"] == "completed"
+    a, b = (pv.read(tmp_path / out / read_pvd(tmp_path / out / "particles.pvd")[-1][1]) for out in ("still", "moving"))
+    top = np.max(np.linalg.norm(a.point_data["velocity"], axis=1))
+    assert top > 0.1
+    assert np.max(np.abs(b.point_data["velocity_tank"] - a.point_data["velocity"])) <= 1e-6 * top
+    assert np.max(np.abs(b.point_data["velocity"] - a.point_data["velocity"] - [0.7, 0.0, 0.0])) <= 1e-6 * top
+    pa, pb = read_probes(tmp_path / "still" / "probes.csv"), read_probes(tmp_path / "moving" / "probes.csv")
+    assert np.max(np.abs(pa["front"] - pb["front"])) <= 1e-9
+
+
+BOX_TOML = """
+name = "box"
+[fluid]
+density = 1000.0
+[tank]
+length = 0.5
+height = 0.5
+lid = true
+[tank.motion]
+type = "harmonic"
+amplitude = [0.02, 0.0]
+angle_amplitude = 3.0
+period = 0.5
+ramp = 1.0
+pivot = [0.25, 0.0]
+[[water]]
+x = [0.0, 0.5]
+y = [0.0, 0.3]
+[numerics]
+dx = 0.025
+end_time = 0.1
+[output]
+interval = 0.05
+[[probes]]
+type = "pressure"
+name = "p"
+x = 0.45
+y = 0.05
+"""
+
+
+def test_a_rolling_tank_resumes_bit_identically_and_names_its_motion(tmp_path, capsys):
+    """A tank rolled and swayed (a harmonic motion): sph run names the motion with its
+    largest speed and acceleration; a run stopped and resumed writes the frames and
+    probes of the run done in one go."""
+    (tmp_path / "box.toml").write_text(BOX_TOML)
+    scene = str(tmp_path / "box.toml")
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    assert main(["run", scene, "--out", str(whole)]) == 0
+    out = capsys.readouterr().out
+    assert "tank frame" in out and "harmonic motion" in out and "largest speed" in out
+    assert main(["run", scene, "--out", str(split), "--steps", "7", "--quiet"]) == 0
+    assert main(["run", scene, "--out", str(split), "--resume", "--quiet"]) == 0
+    assert (whole / "probes.csv").read_text() == (split / "probes.csv").read_text()
+    for (_, name), (_, other) in zip(read_pvd(whole / "particles.pvd"), read_pvd(split / "particles.pvd")):
+        a, b = pv.read(whole / name), pv.read(split / other)
+        assert np.array_equal(a.points, b.points) and np.array_equal(a.point_data["velocity"], b.point_data["velocity"])
+    summary = json.loads((whole / "summary.json").read_text())
+    assert any(u["name"] == "tank frame" for u in summary["model"])
+
+
+@pytest.mark.parametrize("motion, key, words", [
+    ({"type": "table", "file": "missing.csv"}, "tank.motion.file", "cannot read"),
+    ({"type": "table", "file": "one.csv"}, "tank.motion.file", "1 row"),
+    ({"type": "table", "file": "back.csv"}, "tank.motion.file", "the times must increase; row 3"),
+    ({"type": "table", "file": "nan.csv"}, "tank.motion.file", "row 2 is not finite"),
+    ({"type": "table", "file": "wide.csv"}, "tank.motion.file", "5 columns"),
+    ({"type": "harmonic", "period": 0.0}, "tank.motion.period", "> 0"),
+    ({"type": "harmonic", "period": 1.0, "ramp": -1.0}, "tank.motion.ramp", ">= 0"),
+    ({"type": "harmonic"}, "tank.motion.period", "required"),
+    ({"type": "velocity", "velocity": [1.0, 0.0], "stop": 2.0, "ramp": 0.0}, "tank.motion.ramp", "> 0"),
+    ({"type": "velocity", "velocity": [1.0, 0.0], "stop": 0.5, "ramp": 0.3}, "tank.motion.stop", r"start \+ 2 ramp"),
+    ({"type": "velocity", "velocity": [1.0, float("nan")], "stop": 2.0, "ramp": 0.3}, "tank.motion.velocity[1]",
+     "finite"),
+    ({"type": "velocity", "velocity": [1.0, 0.0], "stop": 2.0, "ramp": 0.3, "period": 1.0}, "tank.motion.period",
+     "not a key of a 'velocity' motion"),
+    ({"type": "spline"}, "tank.motion.type", "'table', 'harmonic', 'velocity'"),
+])
+def test_bad_motion_input_is_refused_before_any_work(tmp_path, motion, key, words):
+    write_table(tmp_path / "one.csv", np.array([0.0]), np.array([0.0]))
+    write_table(tmp_path / "back.csv", np.array([0.0, 1.0, 0.5]), np.zeros(3))
+    (tmp_path / "nan.csv").write_text("t,x,y,angle\n0,0,0,0\n1,nan,0,0\n")
+    (tmp_path / "wide.csv").write_text("t,x,y,angle\n0,0,0,0,0\n")
+    raw = accelerated_box(tmp_path)
+    raw["tank"]["motion"] = motion
+    with pytest.raises(SceneError, match=words) as err:
+        parse_scene(raw, base=tmp_path)
+    assert err.value.key == key
+
+
+def test_a_moving_wall_body_is_refused_naming_the_tank_motion(tmp_path):
+    raw = load_scene("still_water_obstacles").to_dict()
+    raw["walls"][0]["motion"] = {"type": "velocity", "velocity": [0.1, 0.0], "stop": 1.0, "ramp": 0.2}
+    with pytest.raises(SceneError, match=r"tank.motion\] moves the whole tank") as err:
+        parse_scene(raw)
+    assert err.value.key == "walls[0].motion"
+
+
+def test_a_motion_table_is_found_beside_its_scene_file(tmp_path, capsys):
+    (tmp_path / "cases").mkdir()
+    write_table(tmp_path / "cases" / "accel.csv", np.array([0.0, 1.0, 2.0]), np.array([0.0, 0.5, 2.0]))
+    text = BOX_TOML.replace('type = "harmonic"\namplitude = [0.02, 0.0]\nangle_amplitude = 3.0\nperiod = 0.5\n'
+                            'ramp = 1.0\npivot = [0.25, 0.0]', 'type = "table"\nfile = "accel.csv"')
+    (tmp_path / "cases" / "box.toml").write_text(text)
+    scene = load_scene(tmp_path / "cases" / "box.toml")
+    assert scene.tank.motion.file == str((tmp_path / "cases" / "accel.csv").resolve())
+    assert parse_scene(scene.to_dict()) == scene
