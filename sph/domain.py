@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .motion import kinematics, rotation
 from .walls import Segments, hold_off_segments, segments_of, signed_distance
 
 
@@ -84,3 +85,64 @@ def scene_domain(scene):
     if not scene.walls:
         return tank
     return WallsDomain(tank, segments_of([(w.points, w.closed) for w in scene.walls]))
+
+
+@dataclass(frozen=True)
+class MovingBody:
+    """A wall body that moves (sph.motion): its particle rows with their scene positions
+    and normals, and its scene outline."""
+    index: int  # its place in scene.walls
+    motion: object  # sph.scene.Motion
+    rows: np.ndarray
+    x0: np.ndarray
+    n0: np.ndarray
+    points: np.ndarray
+    closed: bool
+
+
+class MovingWalls:
+    """The region of a scene whose wall bodies move, at any time: every body placed by
+    its motion (the others where the scene draws them), the moving bodies' particles
+    and normals, and the wall guard against walls that move."""
+
+    def __init__(self, scene, particles):
+        from .particles import FIRST_BODY
+        self.tank = TankDomain.of(scene.tank) if scene.tank is not None else None
+        self.outlines = [(np.asarray(w.points, dtype=float), w.closed, w.motion) for w in scene.walls]
+        self.moving = [MovingBody(k, w.motion, rows, particles.positions[rows].copy(), particles.normals[rows].copy(),
+                                  np.asarray(w.points, dtype=float), w.closed)
+                       for k, w in enumerate(scene.walls) if w.motion is not None
+                       for rows in [np.flatnonzero(particles.wall_id == FIRST_BODY + k)]]
+        fixed = [(p, c) for p, c, m in self.outlines if m is None]
+        self.fixed = WallsDomain(self.tank, segments_of(fixed)) if fixed else self.tank
+
+    def domain(self, t):
+        """The region at time t (a WallsDomain)."""
+        placed = [(p if m is None else kinematics(m, t).position(p), c) for p, c, m in self.outlines]
+        return WallsDomain(self.tank, segments_of(placed))
+
+    def place(self, t, positions, velocity, normals):
+        """Write the moving bodies' particles' positions, velocities and normals at time t
+        into those arrays (their rows)."""
+        for b in self.moving:
+            k = kinematics(b.motion, t)
+            positions[b.rows] = k.position(b.x0)
+            velocity[b.rows] = k.velocity(b.x0)
+            normals[b.rows] = b.n0 @ rotation(k.theta).T
+
+    def largest_speed(self, t):
+        """The moving bodies' largest particle speed at time t (m/s)."""
+        speeds = [np.max(np.hypot(*kinematics(b.motion, t).velocity(b.x0).T), initial=0.0) for b in self.moving]
+        return float(max(speeds, default=0.0))
+
+    def hold(self, old, new, margin, t_old, t_new):
+        """Positions ``new`` (at t_new) held at least ``margin`` from every wall, or no
+        closer than ``old`` (at t_old) was: against a moving body, ``old`` as the body
+        carried it, so that a wall that advances pushes the fluid ahead of it."""
+        out = self.fixed.hold(old, new, margin) if self.fixed is not None else new.copy()
+        for b in self.moving:
+            k0, k1 = kinematics(b.motion, t_old), kinematics(b.motion, t_new)
+            carried = k1.position(k0.to_scene(old))
+            segments = segments_of([(k1.position(b.points), b.closed)])
+            out = hold_off_segments(carried, out, segments, margin)
+        return out

@@ -207,6 +207,12 @@ def describe(scene, terms):
     if s.free_surface and s.contact_fraction > 0:
         units.append(Unit("wall", "contact-line rows", "wall <- fluid",
                           "p = kernel mean of the fluid's p + rho g.(r_w - r_f)"))
+    for w in scene.walls:
+        if w.motion is not None:
+            from .motion import extremes
+            speed, accel = extremes(w.motion, np.asarray(w.points, dtype=float), scene.numerics.end_time)
+            units.append(Unit("wall", f"moving body {w.name}", "wall",
+                              f"{w.motion.type} motion: largest speed {speed:.3g} m/s, acceleration {accel:.3g} m/s^2"))
     if ph.wall_guard:
         units.append(Unit("wall", "wall guard", "fluid <- wall", "no fluid particle closer than dx/2 to a wall"))
     if ph.shifting > 0:

@@ -52,6 +52,11 @@ class Kinematics:
         """(N, 2) positions of body points ``x`` (their scene positions) at this time."""
         return self.pivot + self.d + (np.asarray(x, dtype=float) - self.pivot) @ rotation(self.theta).T
 
+    def to_scene(self, X):
+        """(N, 2) the scene positions of the body points now at ``X``: the inverse of
+        :meth:`position`."""
+        return self.pivot + (np.asarray(X, dtype=float) - self.pivot - self.d) @ rotation(self.theta)
+
     def velocity(self, x):
         """(N, 2) velocities of body points ``x`` (scene positions)."""
         r = (np.asarray(x, dtype=float) - self.pivot) @ rotation(self.theta).T
@@ -84,7 +89,7 @@ def _step_integral(s):
 
 def kinematics(motion, t):
     """The :class:`Kinematics` of a scene's Motion at time ``t`` (s)."""
-    pivot = np.asarray(motion.pivot, dtype=float)
+    pivot = np.zeros(2) if motion.pivot is None else np.asarray(motion.pivot, dtype=float)
     if motion.type == "harmonic":
         return _harmonic(motion, t, pivot)
     if motion.type == "velocity":

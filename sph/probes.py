@@ -76,7 +76,7 @@ near its line), well under a millisecond each at N = 1e4.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Any, Iterable
 
@@ -144,6 +144,22 @@ class BodyLayout:
         mu = scene.fluid.density * scene.fluid.viscosity if scene.physics.walls == "no-slip" else 0.0
         return cls(ids, particles.arc, surface, {w.name: body_centroid(w.points, w.closed) for w in scene.walls},
                    {w.name: w.length for w in scene.walls if w.closed}, mu)
+
+
+def moved_layout(layout, scene, t):
+    """``layout`` with the bodies that move (sph.motion) placed at time t: their area
+    vectors turned with them, their centroids carried."""
+    if layout is None or not any(w.motion for w in scene.walls):
+        return layout
+    from .motion import kinematics, rotation
+    surface, centroids = dict(layout.surface), dict(layout.centroids)
+    for w in scene.walls:
+        if w.motion is not None:
+            k = kinematics(w.motion, t)
+            index, area = layout.surface[w.name]
+            surface[w.name] = (index, area @ rotation(k.theta).T)
+            centroids[w.name] = tuple(k.position(np.asarray([layout.centroids[w.name]]))[0])
+    return replace(layout, surface=surface, centroids=centroids)
 
 
 def surface_quadrature(points, closed, positions, is_wall, domain, dx):

@@ -62,8 +62,12 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # from the first point to the last, the solid on its
                                         # right; true: a polygon (>= 3 points), a solid at least
                                         # dx thick, the fluid outside it
-    motion = ...                        # not supported on a body (refused, naming the key);
-                                        # [tank.motion] moves the whole tank
+    [walls.motion]                      # optional: the body above it moves rigidly from where
+                                        # it is drawn, with the keys of [tank.motion] below (a
+                                        # table's rows its displacement and angle); its particles
+                                        # carry the motion's velocity into the wall rows and the
+                                        # wall guard keeps the fluid ahead of it
+    motion = {type = "velocity", ...}   # the same table inline in the [[walls]] entry
     [[water]]                           # at least one: x and y, or points
     x = <required>                      # x0 < x1, inside the tank, >= 4 dx wide
     y = <required>                      # y0 < y1, inside the tank, >= 4 dx tall
@@ -947,11 +951,8 @@ def _parse_walls(value: Any, dx: float, base: Path) -> tuple[Wall, ...]:
         points = _points(t.sub("points"), t.raw("points"), closed, dx, what)
         if closed:
             _check_solid_thickness(t.sub("points"), points, dx)
-        if "motion" in t.data:
-            _parse_motion(t.table("motion", "walls[].motion"), base)
-            raise SceneError(t.sub("motion"), "a moving wall body is not supported; [tank.motion] moves the "
-                                              "whole tank (with its walls and bodies)")
-        walls.append(Wall(name=name, points=points, closed=closed))
+        motion = _parse_motion(t.table("motion", "walls[].motion"), base) if "motion" in t.data else None
+        walls.append(Wall(name=name, points=points, closed=closed, motion=motion))
     return tuple(walls)
 
 

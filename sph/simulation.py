@@ -35,7 +35,7 @@ from .output import (
 from .particles import scene_particles
 from .physics import ViscousSolveError
 from .pressure import PressureSolveError, fluid_mean
-from .probes import BodyLayout, ProbeState, divergence_classes, probe_values
+from .probes import BodyLayout, ProbeState, divergence_classes, moved_layout, probe_values
 from .scene import SceneError, parse_scene, probe_columns
 from .stepping import IterationError, State, Stepper
 from .vectors import lengths
@@ -371,7 +371,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
         probes = ProbeWriter(out, names, resume_time=state.time)
         diags = ProbeWriter(out, DIAGNOSTICS, resume_time=state.time, filename="diagnostics.csv")
     else:
-        state = State(particles.positions.copy(), stepper.u_wall.copy(), np.zeros(n))
+        state = State(stepper.start_positions.copy(), stepper.u_wall.copy(), np.zeros(n))
         stats = Stats()
         frames = FrameWriter(out)
         probes = ProbeWriter(out, names)
@@ -445,7 +445,7 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
             pstate = ProbeState(state.positions, state.velocity, sensed_pressure(state, rep.geometry), stepper.kind,
                                 particles.wall_id, rep.geometry.free_surface, scene.numerics.dx,
                                 scene.numerics.h, rep.divergence, scene.numerics.kernel, interior=classes[0],
-                                bodies=bodies)
+                                bodies=moved_layout(bodies, scene, state.time))
             probes.add(state.time, probe_values(scene.probes, pstate))
             diags.add(state.time, [dt, rep.iterations, rep.gmres_iterations, rep.pressure_change, *breakdown,
                                    wall_pressure_max(stepper, state, rep.geometry), gap, rep.wall_viscous,

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .acceleration import AndersonMixer
-from .domain import WallsDomain, scene_domain
+from .domain import MovingWalls, WallsDomain, scene_domain
 from .geometry import build_geometry, geometry_params
 from .memory import keep_freed_memory
 from .motion import kinematics, rotation
@@ -124,12 +124,20 @@ class Stepper:
         self.wall = particles.kind == WALL
         self.normals = particles.normals
         self.volumes = particles.volumes
+        if any(w.motion for w in scene.walls):  # (the moving bodies' normals turn: a copy of the particles')
+            self.normals = particles.normals.copy()
         self.rho = f.density
         self.g = np.asarray(f.gravity, dtype=float)
         self.dx = n.dx
         self.u_wall = wall_velocity(particles, scene.lid_velocity)
         # a moving tank: the fluid is followed in the tank's frame (sph.motion)
         self.tank_motion = scene.tank.motion if scene.tank is not None else None
+        # wall bodies that move: placed at each step's end time (their particles' positions,
+        # velocities and normals, the region and the guard against them)
+        self.moving_walls = MovingWalls(scene, particles) if any(w.motion for w in scene.walls) else None
+        self.start_positions = particles.positions  # the particles at t = 0
+        self._walls_next = None  # every particle's position at the step's end, where walls move
+        self._times = (0.0, 0.0)  # the step's start and end
         self.implicit = n.scheme == "implicit"
         self.pressure_scale = scene.pressure_scale
         self.margin = 0.5 * n.dx
@@ -160,6 +168,9 @@ class Stepper:
         self.search = self.neighbours.search
         if isinstance(self.walls, WallsDomain):  # wall bodies: no pair across a solid or behind a wall
             self.search = self._visible_search
+        if self.moving_walls is not None:
+            self.start_positions = particles.positions.copy()
+            self.place_walls(0.0, self.start_positions)
         # particles are shifted after a step (the paper's shifting), with the step's
         # geometry (StepReport.geometry; Stepper.after_step)
         self.shifts = ph.shifting > 0.0
@@ -167,6 +178,19 @@ class Stepper:
         # (step, a): the fluid's acceleration over the last accepted step, where the
         # next step's implicit loop starts from (Stepper._predicted_positions)
         self.last_acceleration = None
+
+    def place_walls(self, t, positions):
+        """The moving bodies at time t: the region, the walls' velocity and normals, and
+        their particles' positions written into ``positions``."""
+        self.walls = self.moving_walls.domain(t)
+        self.moving_walls.place(t, positions, self.u_wall, self.normals)
+
+    def _limit(self, old, new):
+        """Positions ``new`` (at the step's end) held off the walls from ``old`` (at its
+        start): sph.domain's hold, against moving bodies as they carried ``old``."""
+        if self.moving_walls is None:
+            return limit_to_walls(old, new, self.walls, self.margin)
+        return self.moving_walls.hold(old, new, self.margin, *self._times)
 
     def _visible_search(self, positions, h, active=None, rows=None):
         """The neighbour search, with the pairs that do not see each other taken out
@@ -182,7 +206,8 @@ class Stepper:
         n = self.scene.numerics
         u_max = float(np.max(lengths(state.velocity), where=self.fluid, initial=0.0))
         u_lid = abs(self.scene.lid_velocity)
-        speed = max(u_max, self.startup_speed, u_lid)
+        u_body = self.moving_walls.largest_speed(state.time) if self.moving_walls is not None else 0.0
+        speed = max(u_max, self.startup_speed, u_lid, u_body)
         dt = n.courant * self.dx / speed if speed > 0 else np.inf
         if self.viscosity is not None and not self.viscosity.implicit:  # the implicit step has no limit
             nu_max = self.viscosity.largest_nu(np.take(state.velocity, self.fluid_rows, axis=0))
@@ -242,7 +267,7 @@ class Stepper:
             u, held, target = self._guard(r_n, u_n, u, dt)
         # (np.where, not r[fluid] = ...: selecting most rows of an (N, 2) array by a mask
         # costs 5x the arithmetic, 7.5 ms a pass at 10^5 particles)
-        r = np.where(self.fluid[:, None], r_n + 0.5 * dt * (u_n + u), r_n)
+        r = np.where(self.fluid[:, None], r_n + 0.5 * dt * (u_n + u), r_n if self._walls_next is None else self._walls_next)
         if held is not None:
             r[held] = target[held]
         return p, u, r, info
@@ -356,7 +381,7 @@ class Stepper:
         bed-wall corner every step and grew (+-6 m/s, +-5e5 Pa in the coarse Zhou run
         at c_a = 0.05)."""
         free = r_n + 0.5 * dt * (u_n + u)
-        target = limit_to_walls(r_n, free, self.walls, self.margin)
+        target = self._limit(r_n, free)
         held = (target != free) & self.fluid[:, None]
         u = u.copy()
         landing = 2.0 * (target - r_n) / dt - u_n
@@ -392,8 +417,8 @@ class Stepper:
         first pass's classification (free surface, dry and contact walls), kept over
         the loop, is then the one at about the new positions."""
         step = dt * u_n if a is None else dt * u_n + (0.5 * dt * dt) * a
-        free = np.where(self.fluid[:, None], r_n + step, r_n)
-        return limit_to_walls(r_n, free, self.walls, self.margin)
+        free = np.where(self.fluid[:, None], r_n + step, r_n if self._walls_next is None else self._walls_next)
+        return self._limit(r_n, free)
 
     def _loop_acceleration(self, state):
         """The acceleration the implicit loop of the step from ``state`` starts from:
@@ -412,6 +437,10 @@ class Stepper:
         n = self.scene.numerics
         relax = n.relaxation
         r_n, u_n, p_n = state.positions, state.velocity, state.pressure
+        if self.moving_walls is not None:  # the moving bodies where the step ends
+            self._times = (state.time, state.time + dt)
+            self._walls_next = r_n.copy()
+            self.place_walls(state.time + dt, self._walls_next)
         r_k, u_k, p_k = r_n, u_n, p_n
         if self.implicit:  # (``geom``, at r^n, does not serve the first pass)
             r_k, geom = self._predicted_positions(r_n, u_n, dt, self._loop_acceleration(state)), None

@@ -15,7 +15,7 @@ sensor's centre, z = 0.16 m.
 
 import numpy as np
 
-from .scene import data_folder, scale_names, scale_value
+from .scene import data_folder, probe_columns, scale_names, scale_value
 
 ZHOU_T0_RANGE = (3.37, 3.43)  # s, the gate's opening on the experiment's clock
 ZHOU_H = 0.6  # m
@@ -596,17 +596,31 @@ def _comparison_values(scene, c, probes):
     return at, ends, grid
 
 
-def _unit_label(value, seconds=False):
+#: the SI unit of each probe type's columns
+PROBE_UNITS = {"front": "m", "height": "m", "depth": "m", "pressure": "Pa", "wall_pressure": "Pa",
+               "force": "N/m", "divergence": "1/s"}
+
+
+def _unit_label(value, si):
+    """ "[unit]" of a comparison's time or value unit: its expression, or the number
+    times the SI unit ``si``."""
     if isinstance(value, str):
         return f" [{value}]"
-    if value == 1.0:
-        return " [s]" if seconds else ""
-    return f" [{value:g} s]" if seconds else f" [{value:g}]"
+    return f" [{si}]" if value == 1.0 else f" [{value:g} {si}]"
 
 
-def _measure_label(c, m):
-    """The rows' labels of one measure: [(label, the key of the row's value)]."""
-    t, v = _unit_label(c.time_unit, True), _unit_label(c.value_unit)
+def probe_unit(scene, column):
+    """The SI unit of a probes.csv column (N m/m for a force probe's moment)."""
+    for p in scene.probes:
+        if column in probe_columns(p):
+            return "N m/m" if column.endswith("_mz") and p.type == "force" else PROBE_UNITS[p.type]
+    return ""
+
+
+def _measure_label(c, m, si):
+    """The rows' labels of one measure: [(label, the key of the row's value)]; ``si``
+    the probe's SI unit."""
+    t, v = _unit_label(c.time_unit, "s"), _unit_label(c.value_unit, si)
     upto = "" if m.upto is None else f" up to {m.upto:g}"
     window = "" if m.window is None else f"[{m.window[0]:g}, {m.window[1]:g}]"
     n, k = c.name, m.key
@@ -634,12 +648,12 @@ def _measure_label(c, m):
     return [(f"{n} {k}: > {m.level:g}{over}{held}{after}{t}", k)]
 
 
-def _comparison_rows(c, at, ends, errors):
+def _comparison_rows(c, at, ends, errors, si):
     ranged = len(ends) > 1
     band = len(c.data) > 1
     rows = []
     for m in c.measures:
-        for label, suffix in _measure_label(c, m):
+        for label, suffix in _measure_label(c, m, si):
             key = f"{c.name}_{suffix}"
             kind = at[ends[0]][key][1]
             if m.type == "noise":
@@ -678,7 +692,7 @@ def scene_comparison(scene, probes):
         flat = over_the_clock({t0: {k: v for k, (v, _) in values.items()} for t0, values in at.items()},
                               kinds, ends, grid)
         errors.update(flat)
-        rows = _comparison_rows(c, at, ends, flat)
+        rows = _comparison_rows(c, at, ends, flat, probe_unit(scene, c.probe))
         offsets = list(ends) if isinstance(c.clock, tuple) or c.clock else None
         label = c.label or ", ".join(d.file for d in c.data)
         if tables and tables[-1]["label"] == label and tables[-1]["clock_offset_s"] == offsets:

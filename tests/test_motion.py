@@ -11,6 +11,7 @@ from sph.motion import frame_acceleration, kinematics, rotation
 from sph.output import read_pvd
 from sph.scene import Motion, SceneError, load_scene, parse_scene
 from sph.simulation import run
+from sph import validation as V
 from sph.validation import read_probes
 
 RHO, G = 1000.0, 9.81
@@ -227,20 +228,96 @@ def test_bad_motion_input_is_refused_before_any_work(tmp_path, motion, key, word
     assert err.value.key == key
 
 
-def test_a_moving_wall_body_is_refused_naming_the_tank_motion(tmp_path):
-    raw = load_scene("still_water_obstacles").to_dict()
-    raw["walls"][0]["motion"] = {"type": "velocity", "velocity": [0.1, 0.0], "stop": 1.0, "ramp": 0.2}
-    with pytest.raises(SceneError, match=r"tank.motion\] moves the whole tank") as err:
-        parse_scene(raw)
-    assert err.value.key == "walls[0].motion"
+def gate_scene(dx=0.02, end=0.4, speed=1.5):
+    """A column 0.2 m wide and 0.3 m high held by a gate 0.03 m thick, lifted at ``speed``."""
+    return {"name": "gate", "fluid": {"density": RHO},
+            "tank": {"length": 1.0, "height": 0.6},
+            "walls": [{"name": "gate", "points": [[0.2, 0.0], [0.23, 0.0], [0.23, 0.5], [0.2, 0.5]], "closed": True,
+                       "motion": {"type": "velocity", "velocity": [0.0, speed], "stop": 1.0, "ramp": 0.05}}],
+            "water": [{"x": [0.0, 0.2], "y": [0.0, 0.3]}],
+            "numerics": {"dx": dx, "end_time": end}, "output": {"interval": 0.05},
+            "probes": [{"type": "front", "name": "front"}, {"type": "force", "wall": "gate"}]}
 
 
-def test_a_motion_table_is_found_beside_its_scene_file(tmp_path, capsys):
-    (tmp_path / "cases").mkdir()
-    write_table(tmp_path / "cases" / "accel.csv", np.array([0.0, 1.0, 2.0]), np.array([0.0, 0.5, 2.0]))
-    text = BOX_TOML.replace('type = "harmonic"\namplitude = [0.02, 0.0]\nangle_amplitude = 3.0\nperiod = 0.5\n'
-                            'ramp = 1.0\npivot = [0.25, 0.0]', 'type = "table"\nfile = "accel.csv"')
-    (tmp_path / "cases" / "box.toml").write_text(text)
-    scene = load_scene(tmp_path / "cases" / "box.toml")
-    assert scene.tank.motion.file == str((tmp_path / "cases" / "accel.csv").resolve())
-    assert parse_scene(scene.to_dict()) == scene
+def test_a_lifted_gate_releases_the_column_and_leaves_no_particle_behind(tmp_path):
+    """The gate holds the column with its hydrostatic load (rho g H^2 / 2 per metre, to
+    1%) until it moves; lifted at 1.5 m/s it lets the column go, the front passes it,
+    and once its foot is above the water no fluid particle is inside it, above the
+    column's height or under its foot's path; the front trails the instant release's."""
+    scene = parse_scene(gate_scene())
+    assert run(scene, tmp_path, quiet=True)["status"] == "completed"
+    p = read_probes(tmp_path / "probes.csv")
+    assert p["gate_fx"][0] == pytest.approx(RHO * G * 0.3**2 / 2, rel=0.01) and abs(p["gate_fy"][0]) < 1e-9
+    assert p["front"][-1] > 0.6
+    instant = gate_scene()
+    del instant["walls"]
+    instant["probes"] = instant["probes"][:1]
+    assert run(parse_scene(instant), tmp_path / "instant", quiet=True)["status"] == "completed"
+    q = read_probes(tmp_path / "instant" / "probes.csv")
+    for t in (0.1, 0.2, 0.3):  # the gate holds the front back
+        assert np.interp(t, p["time"], p["front"]) < np.interp(t, q["time"], q["front"]) - 0.01, t
+    time, name = read_pvd(tmp_path / "particles.pvd")[-1]
+    frame = pv.read(tmp_path / name)
+    fluid = frame.points[frame.point_data["kind"] == 0, :2]
+    foot = 1.5 * (time - 0.025)  # (the ramp's half: the gate's rise after 0.05 s)
+    assert foot > 0.4
+    inside = (fluid[:, 0] > 0.2) & (fluid[:, 0] < 0.23) & (fluid[:, 1] > foot) & (fluid[:, 1] < foot + 0.5)
+    assert inside.sum() == 0 and fluid[:, 1].max() < 0.3
+    walls = frame.points[frame.point_data["kind"] == 1, :2]
+    gate = walls[(walls[:, 0] > 0.19) & (walls[:, 0] < 0.24) & (walls[:, 1] > 0.05)]
+    assert gate[:, 1].min() == pytest.approx(kinematics(scene.walls[0].motion, time).d[1], abs=1e-9)
+
+
+def test_a_piston_pushes_the_water_ahead_of_it(tmp_path):
+    """A piston pushed 0.08 m into a layer of water at 0.2 m/s (a velocity motion): no
+    fluid particle is ever behind its face, its speed bounds the time step, and the
+    model list names it with its largest speed."""
+    raw = {"name": "piston", "fluid": {"density": RHO},
+           "tank": {"length": 1.0, "height": 0.5},
+           "walls": [{"name": "piston", "points": [[0.05, 0.0], [0.08, 0.0], [0.08, 0.4], [0.05, 0.4]], "closed": True,
+                      "motion": {"type": "velocity", "velocity": [0.2, 0.0], "stop": 0.5, "ramp": 0.1}}],
+           "water": [{"x": [0.08, 1.0], "y": [0.0, 0.2]}],
+           "numerics": {"dx": 0.02, "end_time": 0.6}, "output": {"interval": 0.1},
+           "probes": [{"type": "force", "wall": "piston"}]}
+    scene = parse_scene(raw)
+    assert run(scene, tmp_path, quiet=True)["status"] == "completed"
+    for time, name in read_pvd(tmp_path / "particles.pvd"):
+        frame = pv.read(tmp_path / name)
+        fluid = frame.points[frame.point_data["kind"] == 0, :2]
+        face = 0.08 + kinematics(scene.walls[0].motion, time).d[0]
+        assert fluid[:, 0].min() > face, time
+    assert face == pytest.approx(0.08 + 0.2 * (0.5 - 0.1), abs=1e-12)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    body = next(u for u in summary["model"] if u["name"] == "moving body piston")
+    assert "largest speed 0.2 m/s" in body["detail"]
+
+
+def test_a_run_with_a_moving_gate_resumes_bit_identically(tmp_path):
+    scene = parse_scene(gate_scene(end=0.1))
+    assert run(scene, tmp_path / "whole", quiet=True)["status"] == "completed"
+    assert run(scene, tmp_path / "split", max_steps=9, quiet=True)["status"] == "stopped"
+    assert run(scene, tmp_path / "split", quiet=True, resume=True)["status"] == "completed"
+    assert (tmp_path / "whole" / "probes.csv").read_text() == (tmp_path / "split" / "probes.csv").read_text()
+
+
+def test_the_rolled_tank_piles_the_water_against_sensor_one_as_the_record_does(tmp_path):
+    """SPHERIC benchmark 10 at a coarse dx to t = 1.0 s: the roll (left wall down for a
+    positive angle) piles the water against sensor 1, which reads the record's 1-3.4 mbar
+    over 0.5-1.0 s to within 0.5 mbar on average (read as a 10 ms sensor)."""
+    scene = load_scene("sloshing_spheric_tc10", ["numerics.dx=0.009", "numerics.end_time=1.0", "output.interval=0.5"])
+    assert scene.tank.motion.type == "table" and scene.tank.motion.pivot == (0.45, 0.0)
+    assert run(scene, tmp_path, quiet=True)["status"] == "completed"
+    p = read_probes(tmp_path / "probes.csv")
+    t, model = V.moving_average(p["time"], p["sensor1"] / 100.0, 0.01)
+    record = V.load("spheric_tc10_lateral_water/sensor1_roll_10ms.csv")
+    keep = (record[0] >= 0.5) & (record[0] <= 1.0)
+    assert 1.0 < record[1][keep].mean() < 3.4
+    assert abs(np.interp(record[0][keep], t, model).mean() - record[1][keep].mean()) < 0.5
+
+
+def test_the_gate_case_is_zhous_column_behind_a_gate_lifted_at_three_and_a_half_metres_a_second():
+    gate, zhou = load_scene("dam_break_gate"), load_scene("zhou_1999")
+    (body,) = gate.walls
+    assert body.motion.type == "velocity" and body.motion.velocity == (0.0, 3.5)
+    assert min(x for x, _ in body.points) == zhou.water[0].x[1] and gate.water == zhou.water
+    assert [p.name for p in gate.probes] == [p.name for p in zhou.probes]

@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from study import ROOT, arguments, completed_run, save  # noqa: E402
+from study import ROOT, arguments, runs_by_dx, save  # noqa: E402
 
 from sph import validation as V  # noqa: E402
 from sph.scene import load_scene  # noqa: E402
@@ -28,12 +28,6 @@ GAUGES = ("G4", "G10", "G13", "G20")
 COLUMNS = (("G4_arrival", 1), ("G4_rms", 3), ("G10_arrival", 1), ("G10_rms", 3), ("G13_arrival", 1),
            ("G13_rms", 3), ("G20_arrival", 1), ("G20_rms", 3), ("G4_bore", 1), ("G20_pond", 2))
 FIGURE = ROOT / "docs" / "validation" / "figures" / f"{CASE}.png"
-
-
-def measures(dx, end, folder):
-    """The case's [[validation]] measures of the run in ``folder``."""
-    scene = load_scene(CASE, [f"numerics.dx={dx}", f"numerics.end_time={end}"])
-    return V.scene_errors(scene, V.read_probes(folder / "probes.csv"))
 
 
 def records(scene):
@@ -62,12 +56,9 @@ def figure(series, end):
 
 def main():
     args = arguments(__doc__, CASE, "0.1,0.07,0.05", 30.0)
-    series, rows = [], []
-    for dx in args.dx:
-        folder = Path(args.runs) / f"dx{dx:g}"
-        summary = completed_run(CASE, folder, dx, args.end)
-        series.append((dx, V.read_probes(folder / "probes.csv")))
-        rows.append((dx, summary, measures(dx, args.end, folder)))
+    runs = runs_by_dx(CASE, args)
+    series = [(dx, probes) for dx, _, probes, _ in runs]
+    rows = [(dx, summary, e) for dx, summary, _, e in runs]
     print(f"Arrival (s), RMS of the depth up to t = {args.end:g} s (m), the bore's arrival at G4 (s) and "
           "the mean depth at G20 over 12-30 s (m); the record's in the heading")
     e = rows[0][2]

@@ -542,5 +542,6 @@ def write_report(base, docs):
     lines += wet_bed(base, figdir) + ["", "![wet bed](validation/figures/janosi_wet_bed.png)", ""]
     # the scenes with wall bodies: their own scripts measure them (each section names its command)
     lines += (docs / "validation" / "bodies.md").read_text().rstrip("\n").split("\n")
+    lines += [""] + (docs / "validation" / "moving.md").read_text().rstrip("\n").split("\n")  # walls that move
     (docs / "validation.md").write_text("\n".join(lines) + "\n")
     return docs / "validation.md"

@@ -31,6 +31,13 @@ SCENE = ROOT / "cases" / "hydrostatic_tank.toml"
 def sloshing(dx, scheme, periods, amplitude):
     """(times, the mid-tank depth-mean u, passes of each step, the mode's period)."""
     scene = load_scene(SCENE, overrides=[f"numerics.dx={dx}", f'numerics.scheme="{scheme}"', "numerics.threads=1"])
+    return free_oscillation(scene, periods, amplitude)
+
+
+def free_oscillation(scene, periods, amplitude, band=0.1):
+    """A tank's water started from its first mode's velocity at a flat surface (|u| =
+    ``amplitude`` at the surface at mid-tank) and run for ``periods`` of the mode: (times,
+    the depth-mean u over |x - L/2| < ``band`` L, passes of each step, the mode's period)."""
     length, depth, g = scene.tank.length, scene.water_height, scene.gravity_magnitude
     _, _, period = V.sloshing_mode(length, depth, g)
     ps = scene_particles(scene)
@@ -39,7 +46,7 @@ def sloshing(dx, scheme, periods, amplitude):
     u = np.where(fluid[:, None], V.sloshing_velocity(ps.positions, length, depth, amplitude), 0.0)
     p = np.where(fluid, scene.fluid.density * g * (depth - ps.positions[:, 1]), 0.0)
     state = State(ps.positions.copy(), u, p)
-    mid = fluid & (np.abs(ps.positions[:, 0] - 0.5 * length) < 0.1 * length)
+    mid = fluid & (np.abs(ps.positions[:, 0] - 0.5 * length) < band * length)
     times, mean_u, passes = [0.0], [u[mid, 0].mean()], []
     geom = None
     while state.time < periods * period:
