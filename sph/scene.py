@@ -67,7 +67,9 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # table's rows its displacement and angle); its particles
                                         # carry the motion's velocity into the wall rows and the
                                         # wall guard keeps the fluid ahead of it
-    motion = {type = "velocity", ...}   # the same table inline in the [[walls]] entry
+    motion = {type = "velocity", ...}   # the same table inline in the [[walls]] entry; a motion
+                                        # that takes the body through another body or the tank's
+                                        # walls before end_time is refused (touching is allowed)
     [[water]]                           # at least one: x and y, or points
     x = <required>                      # x0 < x1, inside the tank, >= 4 dx wide
     y = <required>                      # y0 < y1, inside the tank, >= 4 dx tall
@@ -859,6 +861,8 @@ def _parse(raw: Any, base: Path) -> Scene:
         tank = None
     if walls and tank is not None and tank.lid_velocity != 0.0:
         raise SceneError("walls", "a moving lid's tank takes no [[walls]] bodies")
+    if any(w.motion is not None for w in walls):
+        _check_motion_paths(tank, walls, numerics.end_time)
     water = _parse_water(top.raw("water", None), tank, numerics.dx)
     _check_size(tank, walls, water, numerics)
     if walls or any(w.points is not None for w in water):
@@ -978,6 +982,38 @@ def _parse_motion(t: _Table, base: Path) -> Motion:
                                         f"rises over one ramp and falls over another), got {_fmt(stop)}")
     return Motion(type=mtype, velocity=_pair(t.sub("velocity"), t.raw("velocity")), start=start, stop=stop,
                   ramp=ramp)
+
+
+def _check_motion_paths(tank: Tank | None, walls: tuple[Wall, ...], end_time: float, samples: int = 201) -> None:
+    """A moving body must not pass through another body or the tank's walls: its
+    segments, placed by its motion at ``samples`` times over [0, end_time], cross no
+    other wall's segment (touching, as a gate standing on the bed, is allowed)."""
+    import numpy as np
+
+    from .motion import kinematics
+    from .walls import crossing_pairs
+
+    def edges(points, closed):
+        p = np.asarray(points, dtype=float)
+        q = np.roll(p, -1, axis=0) if closed else p[1:]
+        return (p if closed else p[:-1]), q
+
+    fixed = []
+    if tank is not None:
+        corners = [(0.0, tank.height), (0.0, 0.0), (tank.length, 0.0), (tank.length, tank.height)]
+        fixed.append(("the tank", *edges(corners + ([(0.0, tank.height)] if tank.lid else []), False)))
+    for t in np.linspace(0.0, end_time, samples):
+        placed = [(w.name, *edges(w.points if w.motion is None else kinematics(w.motion, t).position(np.asarray(
+            w.points, dtype=float)), w.closed)) for w in walls]
+        for i, w in enumerate(walls):
+            if w.motion is None:
+                continue
+            _, a0, a1 = placed[i]
+            for name, b0, b1 in fixed + [pl for j, pl in enumerate(placed) if j != i]:
+                if len(crossing_pairs(a0, a1, b0, b1)):
+                    raise SceneError(f"walls[{i}].motion", f"moves {w.name!r} through "
+                                     f"{'the tank' if name == 'the tank' else repr(name)} at t = {t:.4g} s "
+                                     f"(before end_time = {_fmt(end_time)})")
 
 
 def _motion_table(t: _Table, base: Path) -> str:

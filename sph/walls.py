@@ -357,6 +357,16 @@ def _segments_intersect(p0, p1, q0, q1):
             or (o3 == 0 and on(q0, q1, p0)) or (o4 == 0 and on(q0, q1, p1)))
 
 
+def crossing_pairs(a0, a1, b0, b1):
+    """(i, j) of the segments a0[i]-a1[i] and b0[j]-b1[j] that cross each other: each
+    one's ends strictly on either side of the other's line (touching is not crossing)."""
+    def side(p, q, r):  # (m, n) orientation of r[n] about p[m]-q[m]
+        return np.sign((q[:, None, 0] - p[:, None, 0]) * (r[None, :, 1] - p[:, None, 1])
+                       - (q[:, None, 1] - p[:, None, 1]) * (r[None, :, 0] - p[:, None, 0]))
+    cross = (side(a0, a1, b0) * side(a0, a1, b1) < 0) & (side(b0, b1, a0).T * side(b0, b1, a1).T < 0)
+    return np.argwhere(cross)
+
+
 def self_intersection(points, closed):
     """(i, j) of the first two non-adjacent segments (segment i runs from vertex i to
     vertex i + 1) that meet, or None: a simple polyline or polygon."""

@@ -321,3 +321,26 @@ def test_the_gate_case_is_zhous_column_behind_a_gate_lifted_at_three_and_a_half_
     assert body.motion.type == "velocity" and body.motion.velocity == (0.0, 3.5)
     assert min(x for x, _ in body.points) == zhou.water[0].x[1] and gate.water == zhou.water
     assert [p.name for p in gate.probes] == [p.name for p in zhou.probes]
+
+
+@pytest.mark.parametrize("motion, through", [
+    ({"type": "velocity", "velocity": [4.0, 0.0], "stop": 1.0, "ramp": 0.05}, "the tank"),
+    ({"type": "velocity", "velocity": [0.0, -0.5], "stop": 1.0, "ramp": 0.05}, "the tank"),
+    ({"type": "harmonic", "amplitude": [0.0, 0.0], "angle_amplitude": 60.0, "period": 0.4, "pivot": [0.215, 0.25]},
+     "the tank"),
+])
+def test_a_motion_that_moves_a_body_through_a_wall_is_refused(motion, through):
+    raw = gate_scene()
+    raw["walls"][0]["motion"] = motion
+    with pytest.raises(SceneError, match=f"moves 'gate' through {through}") as err:
+        parse_scene(raw)
+    assert err.value.key == "walls[0].motion"
+
+
+def test_a_motion_through_another_body_is_refused_and_touching_is_not():
+    raw = gate_scene()
+    raw["walls"].append({"name": "block", "points": [[0.5, 0.3], [0.6, 0.3], [0.6, 0.4], [0.5, 0.4]], "closed": True})
+    raw["walls"][0]["motion"] = {"type": "velocity", "velocity": [1.0, 0.0], "stop": 0.4, "ramp": 0.05}
+    with pytest.raises(SceneError, match="moves 'gate' through 'block'"):
+        parse_scene(raw)
+    assert parse_scene(gate_scene()).walls[0].motion is not None  # standing on the bed, lifted off it
