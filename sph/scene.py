@@ -1586,7 +1586,7 @@ def _parse_measure(key: str, item: Any) -> Measure:
                                        f"{', '.join(sorted(names)) or 'none'}")
     values = {}
     for name, kind, default in options:
-        raw = t.raw(name, default)
+        raw = t.raw(name, default, nullable=True)  # (null counts as absent)
         if raw is None:
             continue
         if kind in ("interval", "span"):
