@@ -36,3 +36,15 @@ def test_cadam_arrival_is_the_rise_above_the_still_depth():
     assert e["G4_arrival"] == pytest.approx(2.0 + 0.1 * 0.02 / 0.3)
     assert e["G20_arrival"] == pytest.approx(5.0 + 0.1 * 0.02 / 0.25)
     assert np.isnan(e["G10_arrival"]) and "G13_arrival" not in e
+
+
+def test_the_gate_study_times_the_surge_at_the_gauges_and_the_wall():
+    """docs/validation/gate.py's arrivals of a front x = 1.19 + 0.8 t: at H2, H1 and
+    within dx of the far wall, in t sqrt(g/H) (the first sample past each)."""
+    gate = load("gate.py", folder="docs/validation")
+    t = np.linspace(0.0, 3.0, 30001)
+    probes = V.as_probes({"time": t, "front": 1.19 + 0.8 * t})
+    at = gate.arrivals(probes, 3.22, 0.02)
+    s = np.sqrt(9.81 / 0.6)
+    for got, x in zip(at, (2.228, 2.725, 3.20)):
+        assert got == pytest.approx((x - 1.19) / 0.8 * s, abs=2e-4 * s)
