@@ -68,8 +68,9 @@ Scene file layout and defaults (``required`` keys have no default)::
                                         # carry the motion's velocity into the wall rows and the
                                         # wall guard keeps the fluid ahead of it
     motion = {type = "velocity", ...}   # the same table inline in the [[walls]] entry; a motion
-                                        # that takes the body through another body or the tank's
-                                        # walls before end_time is refused (touching is allowed)
+                                        # that puts the body outside the tank at t = 0, or takes
+                                        # it through another body or the tank's walls before
+                                        # end_time, is refused (touching is allowed)
     [[water]]                           # at least one: x and y, or points
     x = <required>                      # x0 < x1, inside the tank, >= 4 dx wide
     y = <required>                      # y0 < y1, inside the tank, >= 4 dx tall
@@ -985,9 +986,10 @@ def _parse_motion(t: _Table, base: Path) -> Motion:
 
 
 def _check_motion_paths(tank: Tank | None, walls: tuple[Wall, ...], end_time: float, samples: int = 201) -> None:
-    """A moving body must not pass through another body or the tank's walls: its
-    segments, placed by its motion at ``samples`` times over [0, end_time], cross no
-    other wall's segment (touching, as a gate standing on the bed, is allowed)."""
+    """A moving body must start inside the tank (where its motion puts it at t = 0) and
+    not pass through another body or the tank's walls: its segments, placed by its
+    motion at ``samples`` times over [0, end_time], cross no other wall's segment
+    (touching, as a gate standing on the bed, is allowed)."""
     import numpy as np
 
     from .motion import kinematics
@@ -1002,6 +1004,15 @@ def _check_motion_paths(tank: Tank | None, walls: tuple[Wall, ...], end_time: fl
     if tank is not None:
         corners = [(0.0, tank.height), (0.0, 0.0), (tank.length, 0.0), (tank.length, tank.height)]
         fixed.append(("the tank", *edges(corners + ([(0.0, tank.height)] if tank.lid else []), False)))
+    if tank is not None:  # where the motion puts a body at t = 0
+        tol = GEOMETRY_RTOL * max(tank.length, tank.height)
+        for i, w in enumerate(walls):
+            if w.motion is None:
+                continue
+            p = kinematics(w.motion, 0.0).position(np.asarray(w.points, dtype=float))
+            top = tank.height if tank.lid else np.inf
+            if not np.all((p[:, 0] >= -tol) & (p[:, 0] <= tank.length + tol) & (p[:, 1] >= -tol) & (p[:, 1] <= top + tol)):
+                raise SceneError(f"walls[{i}].motion", f"puts {w.name!r} outside the tank at t = 0")
     for t in np.linspace(0.0, end_time, samples):
         placed = [(w.name, *edges(w.points if w.motion is None else kinematics(w.motion, t).position(np.asarray(
             w.points, dtype=float)), w.closed)) for w in walls]

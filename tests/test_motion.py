@@ -344,3 +344,11 @@ def test_a_motion_through_another_body_is_refused_and_touching_is_not():
     with pytest.raises(SceneError, match="moves 'gate' through 'block'"):
         parse_scene(raw)
     assert parse_scene(gate_scene()).walls[0].motion is not None  # standing on the bed, lifted off it
+
+
+def test_a_motion_that_starts_a_body_outside_the_tank_is_refused():
+    raw = gate_scene()
+    raw["walls"][0]["motion"] = {"type": "harmonic", "amplitude": [-0.5, 0.0], "period": 1.0, "phase": 90.0}
+    with pytest.raises(SceneError, match="puts 'gate' outside the tank at t = 0") as err:
+        parse_scene(raw)
+    assert err.value.key == "walls[0].motion"
