@@ -137,6 +137,9 @@ class Stepper:
         self.moving_walls = MovingWalls(scene, particles) if any(w.motion for w in scene.walls) else None
         self.start_positions = particles.positions  # the particles at t = 0
         self._walls_next = None  # every particle's position at the step's end, where walls move
+        # a free-slip body's velocity along its own wall, which the fluid does not feel: taken
+        # out of the velocities the pressure equation reads (0 unless a free-slip body moves)
+        self._slide = None
         self._times = (0.0, 0.0)  # the step's start and end
         self.implicit = n.scheme == "implicit"
         self.pressure_scale = scene.pressure_scale
@@ -168,13 +171,13 @@ class Stepper:
         self.search = self.neighbours.search
         if isinstance(self.walls, WallsDomain):  # wall bodies: no pair across a solid or behind a wall
             self.search = self._visible_search
-        if self.moving_walls is not None:
-            self.start_positions = particles.positions.copy()
-            self.place_walls(0.0, self.start_positions)
         # particles are shifted after a step (the paper's shifting), with the step's
         # geometry (StepReport.geometry; Stepper.after_step)
         self.shifts = ph.shifting > 0.0
         self.free_slip = ph.walls == "free-slip"
+        if self.moving_walls is not None:
+            self.start_positions = particles.positions.copy()
+            self.place_walls(0.0, self.start_positions)
         # (step, a): the fluid's acceleration over the last accepted step, where the
         # next step's implicit loop starts from (Stepper._predicted_positions)
         self.last_acceleration = None
@@ -184,6 +187,17 @@ class Stepper:
         their particles' positions written into ``positions``."""
         self.walls = self.moving_walls.domain(t)
         self.moving_walls.place(t, positions, self.u_wall, self.normals)
+        if self.free_slip:
+            normal = np.einsum("ij,ij->i", self.u_wall, self.normals)
+            self._slide = np.where(self.wall[:, None], self.u_wall - normal[:, None] * self.normals, 0.0)
+
+    def _felt(self, u):
+        """(u, the walls' velocity) as the pressure equation reads them: a free-slip
+        body's motion along its own wall taken out of both (the fluid does not feel a
+        frictionless wall slide), so the wall rows keep n . (u - u_wall)."""
+        if self._slide is None:
+            return u, self.u_wall
+        return u - self._slide, self.u_wall - self._slide
 
     def _limit(self, old, new):
         """Positions ``new`` (at the step's end) held off the walls from ``old`` (at its
@@ -242,7 +256,7 @@ class Stepper:
         if not self.wall_viscous_rhs:
             u_star[self.wall] = self.u_wall[self.wall] + dt * gravity
         u_star[geom.dry] = self.u_wall[geom.dry]
-        rhs = pressure_rhs(geom, self.kind, self.normals, u_star, self.u_wall, self.rho, dt, gravity)
+        rhs = pressure_rhs(geom, self.kind, self.normals, *self._felt(u_star), self.rho, dt, gravity)
         # the solve starts from the last pass's fresh pressure (p_k lags it when relaxed)
         p, info = self._solve(geom, rhs, p_k if guess is None else guess, dt, reuse)
         grad_p = geom.ops.gradient(p)
@@ -254,7 +268,7 @@ class Stepper:
         # and there acts as a source and a sink; projecting u again with the same matrix
         # (preconditioner reused) takes most of it out.
         for _ in range(sc.numerics.projections - 1):
-            rhs = pressure_rhs(geom, self.kind, self.normals, u, self.u_wall, self.rho, dt, gravity, correction=True)
+            rhs = pressure_rhs(geom, self.kind, self.normals, *self._felt(u), self.rho, dt, gravity, correction=True)
             phi, more = self._solve(geom, rhs, None, dt, reuse)
             info.iterations += more.iterations
             grad_phi = geom.ops.gradient(phi)

@@ -352,3 +352,18 @@ def test_a_motion_that_starts_a_body_outside_the_tank_is_refused():
     with pytest.raises(SceneError, match="puts 'gate' outside the tank at t = 0") as err:
         parse_scene(raw)
     assert err.value.key == "walls[0].motion"
+
+
+def test_a_free_slip_gate_sliding_up_its_own_face_does_not_pull_on_the_water(tmp_path):
+    """While the gate slides up along the column's face (the first 50 ms), the column's
+    pressure stays positive (to 5% of rho g H): a frictionless wall's motion along itself
+    does not pull on the water. Read as the wall's full velocity, the same motion sucked
+    the column to -4 rho g H in Zhou's case."""
+    raw = gate_scene(end=0.05)
+    raw["output"]["interval"] = 0.01
+    assert run(parse_scene(raw), tmp_path, quiet=True)["status"] == "completed"
+    scale = RHO * G * 0.3
+    for time, name in read_pvd(tmp_path / "particles.pvd")[1:]:
+        frame = pv.read(tmp_path / name)
+        p = frame.point_data["pressure"][frame.point_data["kind"] == 0]
+        assert -0.05 * scale < p.min(), time
