@@ -3,7 +3,7 @@ sensor 1 against the record, and the tank's first natural period; prints two tab
 draws docs/validation/figures/sloshing_spheric_tc10.png.
 
     python docs/validation/spheric.py [--dx 0.009,0.0045] [--end 8.3] [--periods 3]
-                                      [--runs runs/sloshing_spheric_tc10]
+                                      [--period-dx 0.003] [--runs runs/sloshing_spheric_tc10]
 
 One run per dx of the case (the defaults otherwise) to t = --end, kept under --runs and
 reused. Its measures are the case file's [[validation]] comparisons
@@ -15,7 +15,8 @@ of the experiment (data/README.md: two standard deviations).
 
 The free oscillation: the same tank at rest, its water started from the first mode's
 velocity at a flat surface (sph.validation.sloshing_velocity, 5 mm/s at the surface at
-mid-tank), run for --periods periods on one thread; the period is twice the mean
+mid-tank), run for --periods periods on one thread at each --dx and --period-dx (the
+free oscillation alone); the period is twice the mean
 interval between the zero crossings of the depth-mean horizontal velocity at mid-tank,
 against linear theory, omega^2 = g k tanh(k h), k = pi / L.
 """
@@ -83,7 +84,7 @@ def figure(series, end):
 
 
 def main():
-    args = arguments(__doc__, CASE, "0.009,0.0045", 8.3, extra=(("--periods", float, 3.0),))
+    args = arguments(__doc__, CASE, "0.009,0.0045", 8.3, extra=(("--periods", float, 3.0), ("--period-dx", str, "0.003")))
     rows = runs_by_dx(CASE, args)
     series = [(dx, probes) for dx, _, probes, _ in rows]
     e = rows[0][3]
@@ -102,7 +103,7 @@ def main():
     print(f"The first natural period: the free oscillation over {args.periods:g} periods")
     print("| dx (m) | period (s) | linear theory (s) | relative | wall-clock (s) |")
     print("|---|---|---|---|---|")
-    for dx in args.dx:
+    for dx in args.dx + [float(v) for v in args.period_dx.split(",") if v]:
         period, theory, seconds = free_period(dx, args.periods)
         print(f"| {dx:g} | {period:.4f} | {theory:.4f} | {period / theory - 1:+.2%} | {seconds:.0f} |", flush=True)
 
