@@ -367,3 +367,25 @@ def test_a_free_slip_gate_sliding_up_its_own_face_does_not_pull_on_the_water(tmp
         frame = pv.read(tmp_path / name)
         p = frame.point_data["pressure"][frame.point_data["kind"] == 0]
         assert -0.05 * scale < p.min(), time
+
+
+def test_a_flap_hinged_at_the_bed_rocks_and_makes_waves(tmp_path):
+    """A flap 0.03 m thick on a pointed hinge at the bed, rocked 5 degrees about it (a
+    harmonic motion with a one-period ramp): it starts with the water's hydrostatic load
+    on its wet face, turns without passing through the bed, and sends a wave past a
+    gauge 0.5 m away; a square foot, whose corners would dip into the bed, is refused."""
+    flap = {"name": "flap", "points": [[0.115, 0.0], [0.13, 0.015], [0.13, 0.45], [0.1, 0.45], [0.1, 0.015]],
+            "closed": True, "motion": {"type": "harmonic", "angle_amplitude": -5.0, "period": 1.0, "ramp": 1.0,
+                                       "pivot": [0.115, 0.0]}}
+    raw = {"name": "flap", "fluid": {"density": RHO}, "tank": {"length": 2.0, "height": 0.6}, "walls": [flap],
+           "water": [{"x": [0.13, 2.0], "y": [0.0, 0.3]}], "numerics": {"dx": 0.02, "end_time": 1.5},
+           "output": {"interval": 0.5},
+           "probes": [{"type": "height", "name": "eta", "x": 0.6}, {"type": "force", "wall": "flap"}]}
+    assert run(parse_scene(raw), tmp_path, quiet=True)["status"] == "completed"
+    p = read_probes(tmp_path / "probes.csv")
+    wet = 0.3 - 0.015  # the vertical face; the foot's slope below it carries the rest
+    assert -RHO * G * 0.3**2 / 2 < p["flap_fx"][0] < -RHO * G * wet**2 / 2 * 0.95
+    assert p["eta"].max() - p["eta"].min() > 0.02
+    square = dict(flap, points=[[0.1, 0.0], [0.13, 0.0], [0.13, 0.45], [0.1, 0.45]])
+    with pytest.raises(SceneError, match="moves 'flap' through the tank"):
+        parse_scene(dict(raw, walls=[square]))
