@@ -183,6 +183,19 @@ def frame_acceleration(k, gravity, x, u):
     return uniform - k.alpha * perp_r + k.omega**2 * r - 2.0 * k.omega * perp_u
 
 
+def largest_frame_gravity(motion, gravity, span, end_time, samples=2001):
+    """The largest |g| in the frame of a tank moving as ``motion`` over [0, end_time]:
+    |R(-theta)(g - d'')| plus its rotation's apparent accelerations at ``span`` from the
+    pivot, (|theta''| + theta'^2) span, sampled at ``samples`` times (m/s^2)."""
+    g = np.asarray(gravity, dtype=float)
+    largest = 0.0
+    for t in np.linspace(0.0, end_time, samples):
+        k = kinematics(motion, t)
+        largest = max(largest, float(np.linalg.norm(rotation(-k.theta) @ (g - k.a)))
+                      + (abs(k.alpha) + k.omega**2) * span)
+    return largest
+
+
 def extremes(motion, points, end_time, samples=2001):
     """(largest speed, largest acceleration) of the body points ``points`` over
     [0, end_time], sampled at ``samples`` times (m/s, m/s^2)."""

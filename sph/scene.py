@@ -876,8 +876,7 @@ def _parse(raw: Any, base: Path) -> Scene:
         _check_closed_full(tank, water)
     output = _parse_output(top.table("output", "output"), numerics.end_time)
     probes = _parse_probes(top.raw("probes", []), tank, walls, numerics.h)
-    names = {"H": max(w.top for w in water), "g": math.hypot(*fluid.gravity), "rho": fluid.density,
-             "dx": numerics.dx}
+    names = _scale_values(water, fluid, numerics)
     validation = _parse_validation(top.raw("validation", None, nullable=True), probes, names)
 
     return Scene(name=name, description=description, fluid=fluid, tank=tank,
@@ -1548,8 +1547,13 @@ def _expression(key: str, text: str, names: Mapping[str, float]) -> float:
 
 def scale_names(scene: "Scene") -> dict[str, float]:
     """The values of SCALE_NAMES in ``scene``."""
-    return {"H": scene.water_height, "g": scene.gravity_magnitude, "rho": scene.fluid.density,
-            "dx": scene.numerics.dx}
+    return _scale_values(scene.water, scene.fluid, scene.numerics)
+
+
+def _scale_values(water, fluid, numerics) -> dict[str, float]:
+    """H (the highest water's top, Scene.water_height), |g|, rho and dx."""
+    return {"H": max(w.top for w in water), "g": math.hypot(*fluid.gravity), "rho": fluid.density,
+            "dx": numerics.dx}
 
 
 def _data_file(key: str, value: Any) -> str:

@@ -32,7 +32,7 @@ from .acceleration import AndersonMixer
 from .domain import MovingWalls, WallsDomain, scene_domain
 from .geometry import build_geometry, geometry_params
 from .memory import keep_freed_memory
-from .motion import kinematics, rotation
+from .motion import kinematics, largest_frame_gravity, rotation
 from .neighbours import VerletList
 from .particles import FLUID, WALL, WALL_IDS
 from .model import Pass, build_model, describe
@@ -145,7 +145,8 @@ class Stepper:
         self.pressure_scale = scene.pressure_scale
         self.margin = 0.5 * n.dx
         g_abs = self.g_abs = float(np.linalg.norm(self.g))
-        g_frame = g_abs if self.tank_motion is None else self._largest_frame_gravity(scene)
+        g_frame = g_abs if self.tank_motion is None else largest_frame_gravity(
+            self.tank_motion, self.g, float(np.hypot(scene.tank.length, scene.tank.height)), n.end_time)
         self.startup_speed = np.sqrt(2.0 * g_frame * scene.startup_length) if g_frame > 0 else 0.0
         self.surface_distance = (scene.surface.distance * n.dx
                                  if scene.surface.condition == "extrapolated" else None)
@@ -285,17 +286,6 @@ class Stepper:
         if held is not None:
             r[held] = target[held]
         return p, u, r, info
-
-    def _largest_frame_gravity(self, scene, samples=2001):
-        """The largest |g| of a moving tank's frame over the run, its apparent
-        accelerations at the tank's far corner included (the start-up speed's g)."""
-        span = float(np.hypot(scene.tank.length, scene.tank.height))
-        largest = 0.0
-        for t in np.linspace(0.0, scene.numerics.end_time, samples):
-            k = kinematics(self.tank_motion, t)
-            g = float(np.linalg.norm(rotation(-k.theta) @ (self.g - k.a)))
-            largest = max(largest, g + (abs(k.alpha) + k.omega**2) * span)
-        return largest
 
     def gravity_at(self, t):
         """The uniform gravity of the fluid's frame at time t: g, or in a moving tank's

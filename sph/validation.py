@@ -23,7 +23,6 @@ ZHOU_FILES = {"H1": "zhou_1999/depth_H1_x2.725m.csv", "H2": "zhou_1999/depth_H2_
               "P1": "zhou_1999/wall_pressure_z0.16m.csv"}
 ZHOU_GAUGES = ("H1", "H2")  # the depth gauges; the other record is the wall pressure
 ZHOU_PLATEAU = (3.5, 5.0)  # the wall pressure's plateau after the first peak, in t sqrt(g/H)
-ZHOU_SECOND_PEAK = (5.0, 7.0)  # where the reflected jet's plunge gives the second peak
 ZHOU_TIP = (2.2, 2.7)  # H1 just behind the surge tip, before the tongue reaches the wall
 ZHOU_IMPACT = (2.9, 3.4)  # the impact's first half unit after a frictionless tip reaches the wall
 #: Frictionless SPH solutions of Zhou's dam break at H/dx = 400 (simulations, not

@@ -249,9 +249,10 @@ def zhou_section(base, figdir):
             f"plateau ({span('P1_plateau')}) | "
             f"second-peak time ({span('P1_second_peak_time')}) | pressure noise |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    between = next(m.window for m in compared["H1"].measures if m.key == "between_rms")
     rms = [f"{name} t0 = {t0}" for t0 in ends
-           for name in ("H1 RMS", "H2 RMS", f"H1 RMS {V.ZHOU_BETWEEN[0]:g}-{V.ZHOU_BETWEEN[1]:g},",
-                        f"H2 RMS {V.ZHOU_BETWEEN[0]:g}-{V.ZHOU_BETWEEN[1]:g},")]
+           for name in ("H1 RMS", "H2 RMS", f"H1 RMS {between[0]:g}-{between[1]:g},",
+                        f"H2 RMS {between[0]:g}-{between[1]:g},")]
     gauge_head = [f"| dx | scheme | H1 wets ({span('H1_arrival')}) | "
                   f"H2 wets ({span('H2_arrival')}) | "
                   f"bore at H1 ({span('H1_bore')}) | " + " | ".join(rms) + " |",
