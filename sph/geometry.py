@@ -8,7 +8,8 @@ from numba import njit, prange
 
 from .kernel import _kernel_arrays, kernel_code
 from .neighbours import Neighbours, find_neighbours
-from .operators import Operators, build_operators, quadratic_gradient, row_sums, standard_laplacian_rows
+from .operators import (Operators, _apply_gradient, build_operators, fluid_side_gradient, quadratic_gradient,
+                        row_sums, standard_laplacian_rows)
 from .particles import WALL
 from .surface import SurfaceThresholds, dry_walls, free_surface, normals_out_of_walls
 
@@ -25,6 +26,16 @@ WEAK_DIAGONAL = 0.25
 # to zero or less. A fluid row whose diagonal is above -WEAK_LAPLACIAN / dx^2 takes
 # the standard (Morris) Laplacian, whose diagonal is negative on any support.
 WEAK_LAPLACIAN = 1.0
+# The pressure force G_i(p) of a fluid particle with wall neighbours is the blend
+# (1 - a) G_i + a Gf_i of the scheme's gradient and the linear-exact gradient over its
+# fluid neighbours alone (sph.operators.fluid_side_gradient); both are exact for linear
+# fields, so the blend is too. The full-support G alone (a = 0) lets a wall-normal
+# velocity that alternates along the first fluid layer grow: its pressure chequerboard,
+# read through the wall particles half a spacing away, pushes it further, and still
+# water by a wall does not stay at rest. From a = 0.2 the projection has no growing mode
+# on a lattice by a wall; the fluid side alone (a = 1) reads the impulsive pressure of
+# an impact as a sharper force, and the wall pressure of impacts is noisier.
+FLUID_SIDE_WEIGHT = 0.25
 
 
 @njit(cache=True, parallel=True)
@@ -74,10 +85,20 @@ class Geometry:
     free_surface: np.ndarray  # (N,) free-surface fluid particles (p = 0)
     surface_normal: np.ndarray  # (N, 2) outward unit normal estimate (lopsidedness direction)
     boundary_g: np.ndarray  # (M, 2) gradient coefficients of the boundary rows (walls, free surface)
+    force_g: np.ndarray  # (M, 2) gradient coefficients of the pressure force (pressure_force)
 
     @property
     def active(self):
         return ~self.dry
+
+    def pressure_force(self, p):
+        """G_i(p) of the momentum equation (N, 2): at a fluid particle with wall
+        neighbours, the blend of the scheme's G and the linear-exact gradient over its
+        fluid neighbours alone (``force_g``; FLUID_SIDE_WEIGHT); elsewhere the scheme's G
+        (NaN where undefined)."""
+        out = _apply_gradient(self.nb.offsets, self.nb.indices, self.force_g, np.ascontiguousarray(p, dtype=np.float64))
+        out[~self.ops.valid_gradient] = np.nan
+        return out
 
 
 def build_geometry(positions, kind, volumes, normals, params, frozen=None, submerged=None,
@@ -135,7 +156,12 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
     if frozen is not None:  # (the kept contact rows hold the first pass's weak ones)
         weak = weak | (frozen.weak & is_wall)
     weak = weak | weak_fluid
-    return Geometry(nb, ops, w, dw, dry, contact, weak, free, normal, boundary_g)
+    force_g = ops.g
+    if params.scheme == "consistent":
+        fluid_side = fluid_side_gradient(nb, volumes, w, dw, params.weight, ~is_wall, ~is_wall & ops.valid_gradient,
+                                         ops.g)
+        force_g = (1.0 - FLUID_SIDE_WEIGHT) * ops.g + FLUID_SIDE_WEIGHT * fluid_side
+    return Geometry(nb, ops, w, dw, dry, contact, weak, free, normal, boundary_g, force_g)
 
 
 def geometry_params(scene):

@@ -172,7 +172,7 @@ class ImplicitViscosity:
         dt_nu = dt * nu
         known = u_wall.copy()
         if self.pressure_force and ps.p_k is not None:
-            force = geom.ops.gradient(ps.p_k)
+            force = geom.pressure_force(ps.p_k)
             force[~np.isfinite(force) | ~self.fluid[:, None]] = 0.0
             force *= dt / self.rho
             return implicit_viscous_predictor(geom, psi, dt_nu, self.fluid, u_star - force, known) + force

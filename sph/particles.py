@@ -191,6 +191,10 @@ def _first_apart(positions, order, distance):
     return order[taken]
 
 
+def _subset(segments, rows):
+    return type(segments)(segments.a[rows], segments.b[rows], segments.normal[rows], segments.body[rows])
+
+
 def build_scene_particles(tank, bodies, water, dx):
     """Particle set of a tank (a sph.scene.Tank, or None), wall bodies (sph.scene.Wall)
     and water regions (sph.scene.Water). Fluid particles come first, then the
@@ -217,10 +221,19 @@ def build_scene_particles(tank, bodies, water, dx):
         owner.insert(0, np.zeros(len(tpos), dtype=np.int64))
     wpos, wnrm, wid = np.vstack(pos), np.vstack(nrm), np.concatenate(wid)
     warc, owner = np.concatenate(arc), np.concatenate(owner)
-    wnrm = _junction_normals(wpos, wnrm, owner, every, 1e-6 * dx)
+    # the walls that stay put keep their particles where a moving body covers them at
+    # t = 0 (it uncovers them as it moves; covered, they see no fluid and are dry) and
+    # take no junction normal from it
+    moves = np.array([False] + [b.motion is not None for b in bodies])  # by owner: 0 the tank, k + 1 body k
+    fixed = every if not moves.any() else _subset(every, ~moves[every.body + (0 if tank is not None else 1)])
+    on_fixed = ~moves[owner]
+    wnrm = np.where(on_fixed[:, None], _junction_normals(wpos, wnrm, owner, fixed, 1e-6 * dx),
+                    _junction_normals(wpos, wnrm, owner, every, 1e-6 * dx))
     probe = wpos + 0.5 * dx * wnrm
-    keep = ((np.hypot(wnrm[:, 0], wnrm[:, 1]) > 0.0) & (signed_distance(probe[:, 0], probe[:, 1], every) > 0.0)
-            & (signed_distance(wpos[:, 0], wpos[:, 1], every) > -1e-6 * dx))  # not inside another body
+    keep = np.hypot(wnrm[:, 0], wnrm[:, 1]) > 0.0
+    for walls, rows in ((fixed, on_fixed), (every, ~on_fixed)):
+        keep[rows] &= ((signed_distance(probe[rows, 0], probe[rows, 1], walls) > 0.0)
+                       & (signed_distance(wpos[rows, 0], wpos[rows, 1], walls) > -1e-6 * dx))  # not inside a body
     if tank_domain is not None:
         keep &= tank_domain.contains(probe[:, 0], probe[:, 1])
     kept = _first_apart(wpos, np.flatnonzero(keep), COINCIDENT * dx)

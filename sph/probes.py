@@ -284,20 +284,26 @@ def _front(probe, s: ProbeState) -> float:
 
 
 def _height(probe, s: ProbeState) -> float:
-    x0 = _required(probe, "x")
-    fpos = s.fluid_positions
-    half = 0.5 * s.dx
+    return surface_height(s.fluid_positions, _required(probe, "x"), s.dx, s.h)
+
+
+def surface_height(fluid_positions, x0, dx, h):
+    """The free surface's elevation over x = x0: the highest fluid particle within dx/2
+    of the vertical that has at least HEIGHT_MIN_NEIGHBOURS other fluid particles
+    within h (spray does not count), plus dx/2; 0 where no fluid is over x0."""
+    fpos = fluid_positions
+    half = 0.5 * dx
     dist = np.abs(fpos[:, 0] - x0)
-    cand = fpos[dist <= half + BAND_TOLERANCE * s.dx]
+    cand = fpos[dist <= half + BAND_TOLERANCE * dx]
     if cand.size == 0:
         return 0.0
     # every fluid neighbour (r < h) of a candidate lies in the wider band
-    near = fpos[dist < half + s.h]
+    near = fpos[dist < half + h]
     cand = cand[np.argsort(-cand[:, 1], kind="stable")]  # highest first
-    h2 = s.h * s.h
+    h2 = h * h
     for start in range(0, cand.shape[0], _HEIGHT_BATCH):
         c = cand[start:start + _HEIGHT_BATCH]
-        lo, hi = c[:, 1].min() - s.h, c[:, 1].max() + s.h
+        lo, hi = c[:, 1].min() - h, c[:, 1].max() + h
         nb = near[(near[:, 1] > lo) & (near[:, 1] < hi)]
         d = c[:, None, :] - nb[None, :, :]
         count = np.count_nonzero(np.einsum("ijk,ijk->ij", d, d) < h2, axis=1) - 1
@@ -400,30 +406,51 @@ def _force(probe, s: ProbeState) -> tuple[float, float, float]:
 
 
 def _wall_pressure(probe, s: ProbeState) -> float:
+    p = s.pressure[wall_band(probe, s)]
+    return float(p.mean()) if p.size else float("nan")
+
+
+def wall_band(probe, s: ProbeState) -> np.ndarray:
+    """The wall particles a ``wall_pressure`` probe averages (mask): those of its wall
+    within its range (arc length along a [[walls]] body; y on a tank's side wall, x on
+    its bed)."""
     wall = _required(probe, "wall")
+    a, b = map(float, _required(probe, "range"))
+    tol = BAND_TOLERANCE * s.dx
     if s.bodies is not None and wall in s.bodies.ids:
         sel, _ = _body(probe, s)
-        a, b = map(float, _required(probe, "range"))
-        tol = BAND_TOLERANCE * s.dx
         arc = s.bodies.arc
         around = s.bodies.lengths.get(wall)  # a polygon's first point is also at arc = its length
         in_band = (arc >= a - tol) & (arc <= b + tol)
         if around is not None:
             in_band |= (arc + around >= a - tol) & (arc + around <= b + tol)
-        sel = sel & in_band
-        p = s.pressure[sel]
-        return float(p.mean()) if p.size else float("nan")
+        return sel & in_band
     if wall not in ("left", "right", "bottom"):
         raise ValueError(f"probe {probe.name!r}: wall {wall!r} is not one of "
                          f"'left', 'right', 'bottom'")
-    a, b = map(float, _required(probe, "range"))
-    axis = 0 if wall == "bottom" else 1
-    tol = BAND_TOLERANCE * s.dx
-    coord = s.positions[:, axis]
-    sel = ((s.kind == WALL) & (s.wall_id == WALL_IDS[wall])
-           & (coord >= a - tol) & (coord <= b + tol))
-    p = s.pressure[sel]
-    return float(p.mean()) if p.size else float("nan")
+    coord = s.positions[:, 0 if wall == "bottom" else 1]
+    return (s.kind == WALL) & (s.wall_id == WALL_IDS[wall]) & (coord >= a - tol) & (coord <= b + tol)
+
+
+def unreadable(probes, s: ProbeState, domain):
+    """(index, key, problem) of the first probe that can never read anything, or None: a
+    ``wall_pressure`` range that holds no wall particle (they lie every dx along the
+    wall), or a ``pressure`` point beyond the walls and farther than h from every wall
+    particle (a point or gauge outside the tank or the walls' bounds is refused with
+    the scene). ``s`` is the state at t = 0 and ``domain`` the scene's (sph.domain)."""
+    for i, probe in enumerate(probes):
+        if probe.type == "wall_pressure" and not wall_band(probe, s).any():
+            a, b = map(float, probe.range)
+            return i, "range", (f"probe {probe.name!r}: the range [{a:g}, {b:g}] m on wall {probe.wall!r} holds no wall "
+                                f"particle (they lie every dx = {s.dx:g} m); widen it to at least dx or move it")
+        if probe.type == "pressure":
+            point = np.array([[float(probe.x), float(probe.y)]])
+            walls = s.positions[s.kind == WALL]
+            near = np.einsum("ij,ij->i", walls - point, walls - point).min(initial=np.inf) < s.h * s.h
+            if domain.outside(point)[0] and not near:
+                return i, "x", (f"probe {probe.name!r}: the point ({probe.x:g}, {probe.y:g}) m lies beyond the walls, "
+                                f"farther than h = {s.h:g} m from any wall particle: no fluid can reach it")
+    return None
 
 
 def _pressure(probe, s: ProbeState) -> float:

@@ -35,7 +35,7 @@ from .output import (
 from .particles import scene_particles
 from .physics import ViscousSolveError
 from .pressure import PressureSolveError, fluid_mean
-from .probes import BodyLayout, ProbeState, divergence_classes, moved_layout, probe_values
+from .probes import BodyLayout, ProbeState, divergence_classes, moved_layout, probe_values, unreadable
 from .scene import SceneError, parse_scene, probe_columns
 from .stepping import IterationError, State, Stepper
 from .vectors import lengths
@@ -233,9 +233,9 @@ class Progress:
         self.last = now
         done = state.time - self.t0[0]
         rate = done / (now - self.t0[1]) if now > self.t0[1] and done > 0 else 0.0
-        eta = (self.end - state.time) / rate if rate > 0 else float("nan")
+        left = f"left ~{(self.end - state.time) / rate:6.0f} s" if rate > 0 else "left: measuring"
         print(f"t = {state.time:.4f} / {self.end:g} s ({100 * state.time / self.end:5.1f}%)  step {state.step}  "
-              f"iterations {iterations}  elapsed {now - self.start:6.1f} s  left ~{eta:6.0f} s",
+              f"iterations {iterations}  elapsed {now - self.start:6.1f} s  {left}",
               file=sys.stderr, flush=True)
 
 
@@ -346,14 +346,19 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     out.mkdir(parents=True, exist_ok=True)
     particles = scene_particles(scene)
     stepper = Stepper(scene, particles)
+    n = particles.n
+    bodies = BodyLayout.of(scene, particles)
+    start = ProbeState(stepper.start_positions, stepper.u_wall, np.zeros(n), stepper.kind, particles.wall_id,
+                       np.zeros(n, dtype=bool), scene.numerics.dx, scene.numerics.h, bodies=bodies)
+    bad = unreadable(scene.probes, start, stepper.walls)
+    if bad is not None:  # before any work: a probe that would write NaN or 0 for the whole run
+        raise SceneError(f"probes[{bad[0]}].{bad[1]}", bad[2])
     if not quiet:
         print(f"{scene.name}: {int(stepper.fluid.sum())} fluid and {int(stepper.wall.sum())} wall particles, "
               f"{scene.numerics.scheme} scheme; the model:")
         for unit in stepper.units:
             print("  " + unit.line())
-    n = particles.n
     names = [c for p in scene.probes for c in probe_columns(p)]
-    bodies = BodyLayout.of(scene, particles)
     times = output_times(scene)
 
     checkpoint = load_checkpoint(out) if resume else None

@@ -260,7 +260,7 @@ class Stepper:
         rhs = pressure_rhs(geom, self.kind, self.normals, *self._felt(u_star), self.rho, dt, gravity)
         # the solve starts from the last pass's fresh pressure (p_k lags it when relaxed)
         p, info = self._solve(geom, rhs, p_k if guess is None else guess, dt, reuse)
-        grad_p = geom.ops.gradient(p)
+        grad_p = geom.pressure_force(p)
         grad_p[~np.isfinite(grad_p)] = 0.0  # isolated particles fly ballistically
         u = u_star - (dt / self.rho) * grad_p
         u[self.wall] = self.u_wall[self.wall]
@@ -272,7 +272,7 @@ class Stepper:
             rhs = pressure_rhs(geom, self.kind, self.normals, *self._felt(u), self.rho, dt, gravity, correction=True)
             phi, more = self._solve(geom, rhs, None, dt, reuse)
             info.iterations += more.iterations
-            grad_phi = geom.ops.gradient(phi)
+            grad_phi = geom.pressure_force(phi)
             grad_phi[~np.isfinite(grad_phi)] = 0.0
             u = u - (dt / self.rho) * grad_phi
             u[self.wall] = self.u_wall[self.wall]
@@ -422,7 +422,8 @@ class Stepper:
         the loop, is then the one at about the new positions."""
         step = dt * u_n if a is None else dt * u_n + (0.5 * dt * dt) * a
         free = np.where(self.fluid[:, None], r_n + step, r_n if self._walls_next is None else self._walls_next)
-        return self._limit(r_n, free)
+        # the walls where they are placed: only the fluid is held off them
+        return np.where(self.fluid[:, None], self._limit(r_n, free), free)
 
     def _loop_acceleration(self, state):
         """The acceleration the implicit loop of the step from ``state`` starts from:

@@ -421,13 +421,13 @@ def test_depth_reads_the_water_above_the_local_bed():
 
 
 def test_still_water_with_obstacles_stays_at_rest(tmp_path):
-    """The bundled case at H/20 for 1 s with its default keys: at rest to
-    1e-3 sqrt(g H), the pressure within 0.75 dx/H of hydrostatic at every fluid and
-    wet wall particle, the block's force its buoyancy to 1%."""
+    """The bundled case as it is (H/40, 1 s, default keys): at rest to 1e-3 sqrt(g H),
+    the pressure within 0.75 dx/H of hydrostatic at every fluid and wet wall particle,
+    the block's force its buoyancy to 1%."""
     from sph.simulation import run
     import pyvista as pv
 
-    scene = load_scene(CASES / "still_water_obstacles.toml", overrides=["numerics.dx=0.02"])
+    scene = load_scene(CASES / "still_water_obstacles.toml")
     result = run(scene, tmp_path, quiet=True)
     assert result["status"] == "completed"
     last = pv.read(sorted(tmp_path.glob("particles_*.vtu"))[-1])

@@ -369,3 +369,26 @@ def test_every_frame_has_a_checkpoint(tmp_path, monkeypatch):
     frames = read_pvd(out / "particles.pvd")
     assert len(frames) == 6
     assert sorted({n for n, _ in saved}) == list(range(2, 7))  # after frames 1, 2, ... 5 (and the last)
+
+
+@pytest.mark.parametrize("case, probe, words", [
+    ("still_water_obstacles", '{type = "wall_pressure", name = "P", wall = "block", range = [0.005, 0.006]}',
+     "holds no wall particle"),
+    ("still_water_obstacles", '{type = "pressure", name = "P", x = 0.85, y = 0.04}', "no fluid can reach it"),
+])
+def test_a_probe_that_can_never_read_is_refused_before_the_run(tmp_path, capsys, case, probe, words):
+    """A band on a body between two of its wall particles and a point inside the shelf
+    out of every wall particle's reach would write NaN for the whole run: exit 2 naming
+    the probe, before any output."""
+    assert main(["run", str(CASES / f"{case}.toml"), "--out", str(tmp_path), "--set", "numerics.dx=0.02",
+                 "--set", f"probes=[{probe}]", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "probes[0]" in err and words in err and "'P'" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "probes.csv").exists() and not (tmp_path / "summary.json").exists()
+
+
+def test_the_progress_lines_name_no_nan(tmp_path, capsys):
+    """The first progress line, before any rate is measured, says so instead of NaN."""
+    assert main(["run", SCENE, "--out", str(tmp_path), *COARSE, "--steps", "3"]) == 0
+    err = capsys.readouterr().err
+    assert "t = " in err and "nan" not in err.lower()

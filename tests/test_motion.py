@@ -281,11 +281,19 @@ def test_a_piston_pushes_the_water_ahead_of_it(tmp_path):
            "probes": [{"type": "force", "wall": "piston"}]}
     scene = parse_scene(raw)
     assert run(scene, tmp_path, quiet=True)["status"] == "completed"
+    start = None
     for time, name in read_pvd(tmp_path / "particles.pvd"):
         frame = pv.read(tmp_path / name)
         fluid = frame.points[frame.point_data["kind"] == 0, :2]
         face = 0.08 + kinematics(scene.walls[0].motion, time).d[0]
         assert fluid[:, 0].min() > face, time
+        walls = frame.points[:, :2][frame.point_data["kind"] == 1]
+        if start is None:  # the tank's wall particles: those outside the piston at t = 0
+            start = walls
+            tank = ~((walls[:, 0] >= 0.05 - 1e-9) & (walls[:, 0] <= 0.08 + 1e-9) & (walls[:, 1] <= 0.4 + 1e-9))
+            assert tank.sum() > 90
+        # the bed the piston slides on stays where it is, even next to the piston's face
+        assert np.array_equal(walls[tank], start[tank]), time
     assert face == pytest.approx(0.08 + 0.2 * (0.5 - 0.1), abs=1e-12)
     summary = json.loads((tmp_path / "summary.json").read_text())
     body = next(u for u in summary["model"] if u["name"] == "moving body piston")

@@ -4,8 +4,8 @@ import pytest
 
 from lattices import block
 from sph.neighbours import find_neighbours
-from sph.operators import (build_operators, divergence, gradient, laplacian,
-                           pair_weights)
+from sph.operators import (_apply_gradient, build_operators, divergence, fluid_side_gradient, gradient,
+                           laplacian, pair_weights)
 
 H_OVER_DX = (2.0, 2.5, 3.0)
 WEIGHTS = ("paper", "fm11")
@@ -59,6 +59,33 @@ def test_exact_at_a_free_surface_and_next_to_a_wall_line():
     defined = ~np.isnan(L)
     assert defined.sum() >= len(pos) - 4
     assert np.max(np.abs(L[defined] - lap)) <= TOL * lap
+
+
+@pytest.mark.parametrize("weight", WEIGHTS)
+def test_the_fluid_side_gradient_is_exact_for_linear_fields_without_the_walls(weight):
+    """Next to a wall line, the gradient over a fluid particle's fluid neighbours alone
+    (sph.operators.fluid_side_gradient, the pressure force's one-sided part) is exact
+    for a linear field and takes nothing from the wall particles, whatever their values;
+    rows without wall neighbours keep the full gradient's coefficients."""
+    pos, V, dx = block(20, perturbation=0.25, seed=7)
+    wall = np.c_[np.arange(-2, 23) * dx, np.full(25, -0.5 * dx)]
+    fluid = np.r_[np.ones(len(pos), dtype=bool), np.zeros(len(wall), dtype=bool)]
+    pos = np.vstack([pos, wall])
+    V = np.full(len(pos), dx * dx)
+    nb = find_neighbours(pos, 2.5 * dx)
+    w, dw, _ = pair_weights(nb, weight=weight)
+    ops = build_operators(nb, V, weight=weight, kernel_values=(w, dw))
+    rows = fluid & ops.valid_gradient
+    g = fluid_side_gradient(nb, V, w, dw, weight, fluid, rows, ops.g)
+    f, grad = linear(*pos.T)
+    f[~fluid] = 1e6  # the walls' values are not read
+    got = _apply_gradient(nb.offsets, nb.indices, g, f)
+    by_wall = rows & np.array([(~fluid[nb.indices[a:b]]).any() for a, b in zip(nb.offsets[:-1], nb.offsets[1:])])
+    assert by_wall.sum() >= 20
+    assert np.max(np.abs(got[by_wall] - grad)) <= TOL * np.linalg.norm(grad)
+    inside = rows & ~by_wall
+    pairs = np.repeat(inside, np.diff(nb.offsets))
+    assert np.array_equal(g[pairs], ops.g[pairs])
 
 
 @pytest.mark.parametrize("weight", WEIGHTS)

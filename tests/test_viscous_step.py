@@ -180,12 +180,13 @@ def _fixed_point(viscous_step, dt, passes=400):
             break
     assert change < 1e-12
     residual = (scene.fluid.viscosity * viscous_acceleration(geom, psi, u, np.ones(ps.n))
-                - geom.ops.gradient(p) / scene.fluid.density)[st.fluid]
-    return u, p, np.abs(residual).max() / np.abs(geom.ops.gradient(p)[st.fluid]).max()
+                - geom.pressure_force(p) / scene.fluid.density)[st.fluid]
+    return u, p, np.abs(residual).max() / np.abs(geom.pressure_force(p)[st.fluid]).max()
 
 
 def test_implicit_pressure_steady_state_solves_the_discrete_stokes_momentum_at_any_dt():
-    """A steady state of "implicit-pressure" has nu L(u) = G(p)/rho at every fluid
+    """A steady state of "implicit-pressure" has nu L(u) = G(p)/rho (G the pressure
+    force, sph.geometry.Geometry.pressure_force) at every fluid
     particle whatever dt; one of plain "implicit" has nu L(u + (dt/rho) G(p)) = G(p)/rho,
     an O(dt) momentum residual."""
     for dt in (10 * EXPLICIT_LIMIT, 50 * EXPLICIT_LIMIT):
