@@ -55,12 +55,11 @@ def _fem(args):
 
 
 def _run(args):
-    from .scene import load_scene
-    from .simulation import run
+    from .api import load_scene, run
 
     scene = load_scene(args.scene, overrides=args.set)
     out = args.out or f"runs/{scene.name}"
-    result = run(scene, out, max_steps=args.steps, quiet=args.quiet, resume=args.resume)
+    result = run(scene, out, progress=not args.quiet, resume=args.resume, max_steps=args.steps).summary
     status = result["status"]
     line = (f"{scene.name}: {status} at t = {result['final_time']:.6g} s after {result['steps']} steps, "
             f"{result['iterations_mean']:.1f} iterations per step, {result['wall_clock_s']:.1f} s; outputs in {out}")

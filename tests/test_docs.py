@@ -102,3 +102,16 @@ def test_the_getting_started_comparison_runs_against_a_users_data(tmp_path, monk
     errors = summary["validation"]["errors"]
     assert {"gauge_rms", "gauge_rms@0.1", "gauge_arrival_record@0.14", "gauge_peak_time_error"} <= set(errors)
     assert summary["validation"]["tables"][0]["title"].startswith("against my flume")
+
+
+def test_the_python_page_runs(tmp_path, monkeypatch):
+    """docs/python.md's code blocks, in order, in a fresh folder."""
+    text = (ROOT / "docs" / "python.md").read_text()
+    blocks = [block.split("```", 1)[0] for block in text.split("```python\n")[1:]]
+    assert len(blocks) == 2
+    monkeypatch.chdir(tmp_path)
+    namespace = {}
+    for block in blocks:
+        exec(compile(block, "docs/python.md", "exec"), namespace)
+    assert namespace["result"].status == "completed" and len(namespace["grid"]) > 10
+    assert namespace["again"].summary == namespace["result"].summary
