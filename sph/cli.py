@@ -71,6 +71,14 @@ def _run(args):
     return 130 if status == "interrupted" else 1
 
 
+def _plot(args):
+    from .plot import plot_run
+
+    for path in plot_run(args.run_dir, args.out):
+        print(f"wrote {path}")
+    return 0
+
+
 def _sweep(args):
     from .sweep import sweep
 
@@ -93,6 +101,10 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", required=True)
     listing = sub.add_parser("list", help="the bundled cases, with what each reproduces")
     listing.set_defaults(func=_list)
+    plot = sub.add_parser("plot", help="PNG plots of a run's probes against time (over its data, where compared)")
+    plot.add_argument("run_dir", help="a run folder (sph run's --out)")
+    plot.add_argument("--out", default=None, help="folder of the PNG files (default RUN_DIR/plots)")
+    plot.set_defaults(func=_plot)
     demo = sub.add_parser("demo", help="consistent vs standard Laplacian on a particle block, to VTU")
     demo.add_argument("--out", default="runs/demo", help="output folder (default runs/demo)")
     demo.add_argument("--n", type=int, default=60, help="particles per side (default 60)")

@@ -600,7 +600,7 @@ PROBE_UNITS = {"front": "m", "height": "m", "depth": "m", "pressure": "Pa", "wal
                "force": "N/m", "divergence": "1/s"}
 
 
-def _unit_label(value, si):
+def unit_label(value, si):
     """ "[unit]" of a comparison's time or value unit: its expression, or the number
     times the SI unit ``si``."""
     if isinstance(value, str):
@@ -619,7 +619,7 @@ def probe_unit(scene, column):
 def _measure_label(c, m, si):
     """The rows' labels of one measure: [(label, the key of the row's value)]; ``si``
     the probe's SI unit."""
-    t, v = _unit_label(c.time_unit, "s"), _unit_label(c.value_unit, si)
+    t, v = unit_label(c.time_unit, "s"), unit_label(c.value_unit, si)
     upto = "" if m.upto is None else f" up to {m.upto:g}"
     window = "" if m.window is None else f"[{m.window[0]:g}, {m.window[1]:g}]"
     n, k = c.name, m.key

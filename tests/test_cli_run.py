@@ -392,3 +392,20 @@ def test_the_progress_lines_name_no_nan(tmp_path, capsys):
     assert main(["run", SCENE, "--out", str(tmp_path), *COARSE, "--steps", "3"]) == 0
     err = capsys.readouterr().err
     assert "t = " in err and "nan" not in err.lower()
+
+
+def test_sph_plot_draws_every_probe_and_the_compared_ones_over_their_data(tmp_path):
+    """One PNG per probes.csv column, in RUN_DIR/plots or --out; an uncompared column is
+    scaled by the scene's H."""
+    from sph.plot import column_scale, plot_run
+    from sph.scene import load_scene
+
+    run_dir = tmp_path / "run"
+    assert main(["run", SCENE, "--out", str(run_dir), *COARSE, "--set", "numerics.end_time=0.05", "--quiet"]) == 0
+    assert main(["plot", str(run_dir)]) == 0
+    columns = (run_dir / "probes.csv").read_text().splitlines()[0].split(",")[1:]
+    assert sorted(p.name for p in (run_dir / "plots").iterdir()) == sorted(f"{c}.png" for c in columns)
+    assert all((run_dir / "plots" / f"{c}.png").stat().st_size > 5000 for c in columns)
+    scene = load_scene(SCENE)
+    assert column_scale(scene, "residual_height") == (pytest.approx(scene.water_height), "/ H")
+    assert [p.name for p in plot_run(run_dir, tmp_path / "other")] == [f"{c}.png" for c in columns]
