@@ -42,14 +42,18 @@ def _fem(args):
         return 1
     e = report["errors"]
     if report["problem"] == "poisson":
-        print(f"{scene.name}: first-step pressure, SPH vs FEM (poisson): relative L2 {e['l2']:.3e}, "
-              f"max {e['max']:.3e} (scaled by rho g H = {report['pressure_scale_Pa']:.4g} Pa); "
-              f"{report['particles']['fluid']} fluid particles, {report['mesh']['ndofs']} FEM dofs")
+        print(f"{scene.name}: the first pressure solve against the finite-element solution of the same Poisson "
+              f"problem on the same water region (P2, {report['mesh']['ndofs']} dofs), at the "
+              f"{report['particles']['fluid']} fluid particles: RMS difference {e['l2']:.2e} rho g H, largest "
+              f"{e['max']:.2e} rho g H (rho g H = {report['pressure_scale_Pa']:.4g} Pa). The bundled dam breaks read "
+              f"an RMS of 4e-4 to 7e-4 rho g H at 80-40 particles across the column, the largest at the corners "
+              f"where the free surface meets a wall (docs/pressure.md)")
         print(f"wrote {out}/fem.vtu, {out}/sph_first_step.vtu, {out}/fem_comparison.json")
     else:
         print(f"{scene.name}: SPH at t = {report['sph_time']:.4g} s ({'steady' if report['steady'] else 'not steady'})"
-              f" vs FEM ({report['problem']}, Re = {report['reynolds']:.3g}): velocity relative L2 "
-              f"{e['velocity_l2']:.3e} (by U), pressure {e['pressure_l2']:.3e} (by rho nu U/L, away from the lid corners)")
+              f" against the finite-element {report['problem']} solution (Taylor-Hood, Re = {report['reynolds']:.3g}): "
+              f"RMS velocity difference {e['velocity_l2']:.2e} U, RMS pressure difference {e['pressure_l2']:.2e} "
+              f"rho nu U/L away from the lid corners (docs/cavity.md gives the cavity's at each resolution)")
         print(f"wrote {out}/fem.vtu, {out}/sph_steady.vtu, {out}/fem_comparison.json")
     return 0
 
