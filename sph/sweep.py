@@ -16,8 +16,9 @@ data files of the scene's [[validation]] comparisons (:func:`sph.validation.scen
 A comparison whose data's time offset is a range gets each offset-dependent measure at
 both ends (``exp_<measure>@<t0>``) and each such error also at its best over the range
 (``exp_<measure>``).
-``DIR/pareto.png`` plots the first error measure (one without ``@``) against wall-clock
-time with the Pareto front marked.
+``DIR/pareto.png`` plots up to four error measures (over the whole clock range), each
+against wall-clock time in its own panel with its Pareto front, and rings the runs that
+no run beats in all of them at once.
 
 Values are read as ``sph run --set`` reads them (TOML, else a bare string); a value
 list splits on the commas outside brackets, braces and quotes, so
@@ -277,13 +278,46 @@ def pareto_front(costs, errors):
     return front
 
 
+ERROR_SUFFIXES = ("_rms", "_max_relative", "_error", "_l2")  # the measures that are errors (lower is better)
+PARETO_PANELS = 4  # error measures pareto.png draws, each in its own panel
+
+
+def _finite_columns(rows):
+    return [name for name in columns(rows, []) if name.startswith(("exp_", "fem_"))
+            and any(math.isfinite(_float(r.get(name))) for r in rows)]
+
+
 def error_column(rows):
     """The first error measure (exp_*, then fem_*) any row has a finite value of, one
     that holds for the whole clock range (no ``@t0`` in its name) before one at an end
     of it."""
-    names = [name for name in columns(rows, []) if name.startswith(("exp_", "fem_"))
-             and any(math.isfinite(_float(r.get(name))) for r in rows)]
+    names = _finite_columns(rows)
     return next((name for name in names if "@" not in name), names[0] if names else None)
+
+
+def error_columns(rows, most=PARETO_PANELS):
+    """Up to ``most`` error measures (names ending in ERROR_SUFFIXES) over the whole
+    clock range that some row has a finite value of, in sweep.csv's order; else
+    [error_column(rows)] (or [] without any measure)."""
+    names = [n for n in _finite_columns(rows) if "@" not in n and n.endswith(ERROR_SUFFIXES)]
+    if not names:
+        first = error_column(rows)
+        return [first] if first else []
+    return names[:most]
+
+
+def joint_front(costs, errors):
+    """Indices of the runs no other run beats: none is at most as costly and at most as
+    far off in every measure of ``errors`` (a list of per-run lists), and better in one;
+    a run with a non-finite value is left out."""
+    ok = [i for i in range(len(costs)) if math.isfinite(costs[i]) and all(math.isfinite(e[i]) for e in errors)]
+    out = []
+    for i in ok:
+        beaten = any(costs[j] <= costs[i] and all(e[j] <= e[i] for e in errors)
+                     and (costs[j] < costs[i] or any(e[j] < e[i] for e in errors)) for j in ok if j != i)
+        if not beaten:
+            out.append(i)
+    return sorted(out, key=lambda i: costs[i])
 
 
 def _log_if_wide(axis_set, values):
@@ -299,41 +333,44 @@ def point_label(row, keys):
 
 
 def write_pareto(rows, path, keys=(), title=""):
-    """Error (the first measure available, else steps) against wall-clock time,
-    each point labelled by its grid values, the Pareto front marked."""
+    """Each error measure (error_columns, up to PARETO_PANELS; else steps) against
+    wall-clock time in its own panel, each point labelled by its grid values, with the
+    measure's Pareto front, and the runs on the front of all plotted measures at once
+    (joint_front) ringed in every panel."""
     from matplotlib.figure import Figure  # Agg canvas, no pyplot state
 
-    measure = error_column(rows)
-    what = measure or "steps"
+    measures = error_columns(rows)
     x = [_float(r.get("wall_clock_s")) for r in rows]
-    y = [_float(r.get(what)) for r in rows]
-    shown = [i for i in range(len(rows)) if math.isfinite(x[i]) and math.isfinite(y[i])]
-    xs = [x[i] for i in shown]
-    fig = Figure(figsize=(9, 6))
-    ax = fig.add_subplot()
-    ax.scatter(xs, [y[i] for i in shown], color="C0", zorder=2, label="runs")
-    if measure:  # a front of steps against time would mean nothing
-        front = pareto_front(x, y)
-        ax.plot([x[i] for i in front], [y[i] for i in front], "o-", color="C3", mfc="none", ms=11,
-                zorder=3, label="Pareto front (no run is both faster and more accurate)")
-    for i in shown:
-        right = len(xs) > 1 and x[i] > 0.5 * (min(xs) + max(xs))  # labels of the right half to the left
-        ax.annotate(point_label(rows[i], keys), (x[i], y[i]), xytext=(-5 if right else 5, 5),
-                    textcoords="offset points", ha="right" if right else "left", fontsize=7)
-    _log_if_wide(ax.set_xscale, xs)
-    _log_if_wide(ax.set_yscale, [y[i] for i in shown])
-    ax.margins(0.08, 0.12)
-    if measure is None:
-        ylabel = "steps"
-        heading = "no run has an error measure: steps against wall-clock"
-    else:
-        ref = "against the experiment" if measure.startswith("exp_") else "against the FEM reference"
-        ylabel = f"{measure} ({ref})"
-        heading = f"{measure} against wall-clock"
-    ax.set(xlabel="wall-clock time of the run [s]", ylabel=ylabel,
-           title=f"{title + ': ' if title else ''}{heading} ({len(shown)} of {len(rows)} runs)")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    values = {m: [_float(r.get(m)) for r in rows] for m in (measures or ["steps"])}
+    joint = joint_front(x, list(values.values())) if measures else []
+    fig = Figure(figsize=(9, 4.5 * len(values)))
+    for k, (what, y) in enumerate(values.items()):
+        ax = fig.add_subplot(len(values), 1, k + 1)
+        shown = [i for i in range(len(rows)) if math.isfinite(x[i]) and math.isfinite(y[i])]
+        xs = [x[i] for i in shown]
+        ax.scatter(xs, [y[i] for i in shown], color="C0", zorder=2, label="runs")
+        if measures:  # a front of steps against time would mean nothing
+            front = pareto_front(x, y)
+            ax.plot([x[i] for i in front], [y[i] for i in front], "-", color="C3", zorder=3,
+                    label="Pareto front of this measure")
+            ax.scatter([x[i] for i in joint], [y[i] for i in joint], s=160, facecolors="none", edgecolors="C2",
+                       zorder=4, label="no run is faster and at least as accurate in every measure shown")
+        for i in shown:
+            right = len(xs) > 1 and x[i] > 0.5 * (min(xs) + max(xs))  # labels of the right half to the left
+            ax.annotate(point_label(rows[i], keys), (x[i], y[i]), xytext=(-5 if right else 5, 5),
+                        textcoords="offset points", ha="right" if right else "left", fontsize=7)
+        _log_if_wide(ax.set_xscale, xs)
+        _log_if_wide(ax.set_yscale, [y[i] for i in shown])
+        ax.margins(0.08, 0.12)
+        if not measures:
+            ylabel, heading = "steps", "no run has an error measure: steps against wall-clock"
+        else:
+            ref = "against the experiment" if what.startswith("exp_") else "against the FEM reference"
+            ylabel, heading = f"{what}\n({ref})", f"{what} against wall-clock"
+        ax.set(xlabel="wall-clock time of the run [s]", ylabel=ylabel,
+               title=f"{title + ': ' if title else ''}{heading} ({len(shown)} of {len(rows)} runs)")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
 

@@ -158,3 +158,25 @@ def test_a_small_sweep_on_a_local_dask_cluster(tmp_path, capsys):
     assert (out / S.PARETO_NAME).stat().st_size > 0
     assert main(args) == 0  # everything recorded: nothing runs again
     assert "0 to run" in capsys.readouterr().out
+
+
+def test_pareto_png_plots_each_error_measure_and_the_runs_no_run_beats_in_all(tmp_path):
+    """A coarse run is on the front of one measure but not of the others: the joint
+    front keeps every run that no run beats in every plotted measure; the plot has a
+    panel per error measure (not the model's own values, not the clock's ends)."""
+    rows = [{"run": "coarse", "wall_clock_s": 1.0, "exp_H1_rms": 0.30, "exp_P1_rise": 2.9, "exp_P1_rise_error": 0.20,
+             "exp_P1_rise_error@3.37": 0.3, "status": "completed"},
+            {"run": "fine", "wall_clock_s": 5.0, "exp_H1_rms": 0.10, "exp_P1_rise": 2.8, "exp_P1_rise_error": 0.05,
+             "status": "completed"},
+            {"run": "waste", "wall_clock_s": 6.0, "exp_H1_rms": 0.20, "exp_P1_rise": 2.7, "exp_P1_rise_error": 0.10,
+             "status": "completed"}]
+    assert S.error_columns(rows) == ["exp_H1_rms", "exp_P1_rise_error"]
+    costs = [r["wall_clock_s"] for r in rows]
+    assert S.joint_front(costs, [[r["exp_H1_rms"] for r in rows], [r["exp_P1_rise_error"] for r in rows]]) == [0, 1]
+    assert S.joint_front([1.0, 2.0], [[0.1, 0.2], [0.3, 0.1]]) == [0, 1]  # each better in one
+    assert S.joint_front([1.0, 2.0, math.nan], [[0.1, 0.05, 0.0]]) == [0, 1]
+    assert S.error_columns([{"run": "a", "exp_P1_rise": 2.8}]) == ["exp_P1_rise"]  # no error: the first measure
+    import matplotlib.image
+    S.write_pareto(rows, tmp_path / "pareto.png", ["run"], title="zhou")
+    height, width = matplotlib.image.imread(tmp_path / "pareto.png").shape[:2]
+    assert height == 900 and width == 900  # two panels of 4.5 x 9 inches at 100 dpi
