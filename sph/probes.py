@@ -459,11 +459,11 @@ def _pressure(probe, s: ProbeState) -> float:
     r2 = np.einsum("ij,ij->i", d, d)
     sel = r2 < s.h * s.h  # fluid and wall particles alike
     if not sel.any():
-        return float("nan")
+        return 0.0  # in air: the gauge pressure of the air
     w = W(np.sqrt(r2[sel]), s.h, s.kernel)
     total = w.sum()
     if not total > 0.0:
-        return float("nan")
+        return 0.0
     return float(np.dot(w, s.pressure[sel]) / total)
 
 

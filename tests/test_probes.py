@@ -349,10 +349,10 @@ def test_pressure_uses_wall_particles(column):
     assert probe_value(Probe("pressure", "p", x=0.8, y=0.01), st) == pytest.approx(7.0)
 
 
-def test_pressure_nan_without_particles_in_support(column):
-    # above the dry bed, farther than h from every particle
+def test_pressure_in_air_reads_zero(column):
+    # above the dry bed, farther than h from every particle: a dry sensor reads the air's 0
     st = state_of(column, pressure=np.ones(column.n))
-    assert math.isnan(probe_value(Probe("pressure", "p", x=0.7, y=0.4), st))
+    assert probe_value(Probe("pressure", "p", x=0.7, y=0.4), st) == 0.0
 
 
 # --------------------------------------------------------------------------- #
@@ -417,7 +417,7 @@ def test_values_in_probe_order(column):
     assert isinstance(values, list) and len(values) == len(probes)
     assert all(isinstance(v, float) for v in values)
     assert values[:4] == pytest.approx([H, L - DX / 2, 3.0, 1.0])
-    assert math.isnan(values[4])
+    assert values[4] == 0.0  # a dry pressure sensor
     assert values[5] == 0.0
     reverse = probe_values(probes[::-1], st)
     np.testing.assert_array_equal(reverse, values[::-1])  # NaN == NaN here
