@@ -144,11 +144,14 @@ def frame_data(stepper, state, geom, div):
         "kind": stepper.kind.astype(np.int32),
         "free_surface": (geom.free_surface if geom is not None else np.zeros(stepper.kind.shape, bool)).astype(np.int32),
         "divergence": div if div is not None else np.full(stepper.kind.shape, np.nan),
+        "wall_id": stepper.wall_id.astype(np.int32),
+        "normal": stepper.normals,
     }
     if stepper.tank_motion is not None:
         k = kinematics(stepper.tank_motion, state.time)
         data["velocity"] = state.velocity @ rotation(k.theta).T + k.velocity(state.positions)
         data["velocity_tank"] = state.velocity
+        data["normal"] = stepper.normals @ rotation(k.theta).T
     return data
 
 

@@ -122,6 +122,7 @@ class Stepper:
         self.fluid_rows = np.flatnonzero(self.fluid)
         self.fluid_entries = (2 * self.fluid_rows[:, None] + np.arange(2)).ravel()
         self.wall = particles.kind == WALL
+        self.wall_id = particles.wall_id
         self.normals = particles.normals
         self.volumes = particles.volumes
         if any(w.motion for w in scene.walls):  # (the moving bodies' normals turn: a copy of the particles')

@@ -36,8 +36,13 @@ def test_a_short_run_writes_frames_probes_and_summary(tmp_path):
     reader.set_active_time_value(0.01)
     mesh = reader.read()
     mesh = mesh[0] if isinstance(mesh, pv.MultiBlock) else mesh
-    for name in ("pressure", "velocity", "kind", "free_surface"):
+    for name in ("pressure", "velocity", "kind", "free_surface", "wall_id", "normal"):
         assert name in mesh.point_data.keys()
+    from sph.particles import scene_particles
+    from sph.scene import load_scene
+    particles = scene_particles(load_scene(SCENE, overrides=["numerics.dx=0.0057"]))
+    assert np.array_equal(mesh.point_data["wall_id"], particles.wall_id)  # the walls as the probes read them
+    assert np.array_equal(mesh.point_data["normal"][:, :2], particles.normals)
     assert mesh.point_data["velocity"].shape[1] == 3
     assert set(np.unique(mesh.point_data["kind"])) == {0, 1}
     probes = np.genfromtxt(out / "probes.csv", delimiter=",", names=True)
