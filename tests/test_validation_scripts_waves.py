@@ -115,3 +115,18 @@ def test_the_breaking_measure_finds_a_vertical_front_and_not_a_smooth_wave():
     assert np.isnan(sw.breaking([(15.0, smooth)], dx)[0])
     T, x = sw.breaking([(15.0, smooth), (16.0, bore)], dx)
     assert T == 16.0 and x == pytest.approx(4.0, abs=dx / sw.D)
+
+
+def test_the_first_harmonic_is_read_apart_from_the_second():
+    """A surface a1 cos(wt) + a2 cos(2wt + pi/2) + 0.01 over whole periods (a second
+    harmonic out of a Stokes wave's phase, as a paddle's free one is): the fit returns
+    the mean and each amplitude; the crest-to-trough height the wave measure reads is
+    larger than 2 a1."""
+    wm = load("wavemaker.py", folder="docs/validation")
+    T = 1.26
+    t = np.arange(0.0, 3 * T, 1e-3)
+    eta = 0.03 * np.cos(2 * np.pi * t / T) + 0.005 * np.cos(4 * np.pi * t / T + np.pi / 2) + 0.01
+    mean, amp = wm.harmonics(t, eta, T)
+    assert mean == pytest.approx(0.01, abs=1e-9) and amp[:2] == pytest.approx([0.03, 0.005], abs=1e-9)
+    heights, _ = wm.waves(np.r_[t, t + 3 * T], np.r_[eta, eta] - 0.01, 0.1, 6 * T)
+    assert heights.mean() > 2 * 0.03 * 1.04

@@ -9,13 +9,16 @@ cases/wavemaker_piston.toml and cases/wavemaker_flap.toml (a flume 0.3 m deep) a
 the stroke S that makes Biesel's far-field height ``--height`` x h, grown over two
 periods; the flume just long enough that the waves reflected from its end do not reach
 the gauges before three steady waves have passed them (``flume_length``). Gauges at 2, 3
-and 4 depths from the paddle read the surface (the height probe). Each wave is the
-stretch between two up-crossings of the still level within the steady window
-(``window``); its height is the highest minus the lowest surface there. Columns: the
-measured height H and period against Biesel's H (Biesel & Suquet 1951: piston
-H/S = 4 sinh^2 kh / (sinh 2kh + 2kh); flap, hinged at the bed,
-H/S = 4 (sinh kh / kh)(kh sinh kh - cosh kh + 1) / (sinh 2kh + 2kh)) and the paddle's
-period, the mean over the three gauges.
+and 4 depths from the paddle read the surface (the height probe) over the steady
+window (``window``). Biesel's theory is linear: its H is the height of the wave at the
+paddle's frequency, 2 a_1, a_1 the first harmonic's amplitude in a least-squares fit of
+the mean and three harmonics to the window's surface (``harmonics``). The columns: that
+height against Biesel's (Biesel & Suquet 1951: piston H/S = 4 sinh^2 kh / (sinh 2kh +
+2kh); flap, hinged at the bed, H/S = 4 (sinh kh / kh)(kh sinh kh - cosh kh + 1) /
+(sinh 2kh + 2kh)); the crest-to-trough height of each wave between two up-crossings of
+the still level (the highest minus the lowest surface there), which the second
+harmonic a_2 raises; and the period between up-crossings against the paddle's, the
+means over the three gauges.
 """
 import argparse
 import json
@@ -121,16 +124,31 @@ def waves(t, eta, start, end):
     return np.array(heights), np.diff(cross)
 
 
+def harmonics(t, eta, period, n=3):
+    """(mean, [a_1, ..., a_n]) of the least-squares fit of a mean and n harmonics of
+    the period to eta(t): a_k the amplitude of the k-th."""
+    w = 2.0 * np.pi / period
+    columns = [np.ones_like(t)] + [f(k * w * t) for k in range(1, n + 1) for f in (np.cos, np.sin)]
+    c, *_ = np.linalg.lstsq(np.column_stack(columns), eta, rcond=None)
+    return c[0], np.hypot(c[1::2], c[2::2])
+
+
 def measure(probes, kh, h=DEPTH):
-    """(H, period): the means over the gauges' steady waves."""
-    H, T = [], []
+    """(first-harmonic height 2 a_1, crest-to-trough height, second over first
+    harmonic, period): the means over the gauges' steady windows."""
+    first, crest, ratio, T = [], [], [], []
+    period, _ = wave(kh, h)
     for g in GAUGES:
         eta = probes[f"eta_{g:g}h"] - h
         a, b = window(kh, g * h, h)
+        inside = (probes["time"] >= a) & (probes["time"] <= b)
+        _, amp = harmonics(probes["time"][inside], eta[inside], period)
+        first.append(2.0 * amp[0])
+        ratio.append(amp[1] / amp[0])
         heights, periods = waves(probes["time"], eta, a, b)
-        H += list(heights)
+        crest += list(heights)
         T += list(periods)
-    return float(np.mean(H)), float(np.mean(T))
+    return float(np.mean(first)), float(np.mean(crest)), float(np.mean(ratio)), float(np.mean(T))
 
 
 def figure(rows, height):
@@ -160,20 +178,20 @@ def main():
     args = ap.parse_args()
     print(f"h = {DEPTH} m, dx = {args.dx:g} m ({DEPTH / args.dx:.0f} per depth, "
           f"{args.height * DEPTH / args.dx:.1f} per wave height)")
-    print("| paddle | kh | stroke S (m) | flume (m) | fluid particles | Biesel H (m) | H (m) | H / Biesel - 1 "
-          "| period (s) | T / paddle's - 1 | wall-clock (s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| paddle | kh | stroke S (m) | flume (m) | fluid particles | Biesel H (m) | first harmonic 2 a1 (m) "
+          "| 2 a1 / Biesel - 1 | crest to trough (m) | a2 / a1 | period (s) | T / paddle's - 1 | wall-clock (s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     rows = []
     for paddle in PADDLES:
         for kh in [float(v) for v in args.kh.split(",")]:
             sc, stroke, summary, probes = run(paddle, kh, args.height, args.dx, args.runs)
-            H, T = measure(probes, kh)
+            H, crest, ratio, T = measure(probes, kh)
             T0, _ = wave(kh)
             target = biesel(kh, paddle) * stroke
             rows.append((paddle, kh, target, stroke, H))
             print(f"| {paddle} | {kh:g} | {stroke:.4f} | {flume_length(kh):.2f} | {summary['fluid_particles']} | "
-                  f"{target:.4f} | {H:.4f} | {H / target - 1:+.1%} | {T:.4f} | {T / T0 - 1:+.2%} | "
-                  f"{summary['wall_clock_s']:.0f} |", flush=True)
+                  f"{target:.4f} | {H:.4f} | {H / target - 1:+.1%} | {crest:.4f} | {ratio:.2f} | {T:.4f} | "
+                  f"{T / T0 - 1:+.2%} | {summary['wall_clock_s']:.0f} |", flush=True)
     figure(rows, args.height)
 
 
