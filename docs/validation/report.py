@@ -456,7 +456,7 @@ def write_report(base, docs):
               "  frictionless bed should: the experiment's gate took time to lift, and its bed had",
               "  friction. (The 2:1 column's front is behind at the first point only, T = 0.41:",
               "  see below.) One start",
-              "  delay of 0.1-0.25 in T removes most of the lead; what remains, 5-8%, does not fall",
+              "  delay of 0.1-0.25 in T removes most of the lead; what remains, 4-8%, does not fall",
               "  with resolution.",
               *martin_moyce_residual_lines(base),
               "- **Zhou.** The record's pressure is compared with the literature's probe P1, 0.2 H",
