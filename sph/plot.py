@@ -76,8 +76,8 @@ def plot_run(folder, out=None, dpi=100):
             ax.set(xlabel="t" + V.unit_label(c.time_unit, "s"), ylabel=column + V.unit_label(c.value_unit, unit))
             ax.set_title(f"{scene.name}: {column} against {c.label or 'the data'}", fontsize=9)
             measures = _legend(errors, c.name)
-            if measures:
-                ax.text(0.01, 0.02, measures, transform=ax.transAxes, fontsize=7, va="bottom")
+            if measures:  # the comparison's measures, as a legend entry of their own
+                ax.plot([], [], " ", label=measures.replace(", ", "\n"))
         else:
             scale, label = column_scale(scene, column)
             ax.plot(probes["time"] / tau, probes[column] / scale, lw=1, label="model")
