@@ -225,10 +225,13 @@ def build_scene_particles(tank, bodies, water, dx):
     # t = 0 (it uncovers them as it moves; covered, they see no fluid and are dry) and
     # take no junction normal from it
     moves = np.array([False] + [b.motion is not None for b in bodies])  # by owner: 0 the tank, k + 1 body k
-    fixed = every if not moves.any() else _subset(every, ~moves[every.body + (0 if tank is not None else 1)])
     on_fixed = ~moves[owner]
-    wnrm = np.where(on_fixed[:, None], _junction_normals(wpos, wnrm, owner, fixed, 1e-6 * dx),
-                    _junction_normals(wpos, wnrm, owner, every, 1e-6 * dx))
+    fixed = every
+    joined = _junction_normals(wpos, wnrm, owner, every, 1e-6 * dx)
+    if moves.any():  # (segments without a tank count bodies from 0, owners from 1)
+        fixed = _subset(every, ~moves[every.body + (0 if tank is not None else 1)])
+        joined = np.where(on_fixed[:, None], _junction_normals(wpos, wnrm, owner, fixed, 1e-6 * dx), joined)
+    wnrm = joined
     probe = wpos + 0.5 * dx * wnrm
     keep = np.hypot(wnrm[:, 0], wnrm[:, 1]) > 0.0
     for walls, rows in ((fixed, on_fixed), (every, ~on_fixed)):
