@@ -87,8 +87,10 @@ def _owner(target):
 
 
 @contextmanager
-def phase_timers():
-    """Wrap the phase functions; yields the dict of accumulated seconds."""
+def phase_timers(stepper=None):
+    """Wrap the phase functions, and ``stepper``'s neighbour search (a Stepper holds its
+    search as an attribute, bound when it is built); yields the dict of accumulated
+    seconds."""
     seconds = dict.fromkeys(PHASES, 0.0)
     saved = []
     depth = [0]  # only the outermost timed call counts (solve_system does not call others)
@@ -114,6 +116,9 @@ def phase_timers():
                 continue
             saved.append((module, attr, f))
             setattr(module, attr, wrap(name, f))
+    if stepper is not None and "search" in vars(stepper):
+        saved.append((stepper, "search", stepper.search))
+        stepper.search = wrap("neighbours", stepper.search)
     try:
         yield seconds
     finally:
@@ -163,7 +168,7 @@ def measure(scene, steps, warmup=100):
     s, _, _ = advance(st, s, max(warmup, 2))
     builds = st.preconditioner.get("builds", 0)
     loop = []
-    with phase_timers() as seconds:
+    with phase_timers(st) as seconds:
         t0 = time.perf_counter()
         s, its, sim = advance(st, s, steps, loop)
         wall = time.perf_counter() - t0

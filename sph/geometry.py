@@ -158,9 +158,8 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
     weak = weak | weak_fluid
     force_g = ops.g
     if params.scheme == "consistent":
-        fluid_side = fluid_side_gradient(nb, volumes, w, dw, params.weight, ~is_wall, ~is_wall & ops.valid_gradient,
-                                         ops.g)
-        force_g = (1.0 - FLUID_SIDE_WEIGHT) * ops.g + FLUID_SIDE_WEIGHT * fluid_side
+        force_g = fluid_side_gradient(nb, volumes, w, dw, params.weight, ~is_wall, ~is_wall & ops.valid_gradient,
+                                      ops.g, share=FLUID_SIDE_WEIGHT)
     return Geometry(nb, ops, w, dw, dry, contact, weak, free, normal, boundary_g, force_g)
 
 

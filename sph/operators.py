@@ -447,17 +447,19 @@ def quadratic_gradient(nb, volumes, w, rows, base=None):
 
 
 @njit(cache=True, parallel=True)
-def _fluid_side_gradient(offsets, indices, r, e, volumes, kw, per_r, column, rows, base, g):
-    """g_ij = V_j phi_ij B1f_i . e_ij over the pairs whose column j has column[j], 0 on
-    the others, with B1f_i = -[sum over those pairs of V_j phi_ij r_ij e e]^-1, on the
-    ``rows`` that have a pair outside ``column``; every other row, and a row whose B1f
-    is singular, keeps ``base`` (the same sums in the same order as the consistent G)."""
+def _fluid_side_gradient(offsets, indices, r, e, volumes, kw, per_r, column, rows, base, share, g):
+    """g = (1 - share) base + share Gf, Gf_ij = V_j phi_ij B1f_i . e_ij over the pairs
+    whose column j has column[j], 0 on the others, with B1f_i = -[sum over those pairs of
+    V_j phi_ij r_ij e e]^-1, on the ``rows`` that have a pair outside ``column``; every
+    other row, and a row whose B1f is singular, has Gf = base (the same sums in the same
+    order as the consistent G)."""
     n = offsets.shape[0] - 1
+    keep = 1.0 - share
     for i in prange(n):
         lo, hi = offsets[i], offsets[i + 1]
         for k in range(lo, hi):
-            g[k, 0] = base[k, 0]
-            g[k, 1] = base[k, 1]
+            g[k, 0] = keep * base[k, 0] + share * base[k, 0]
+            g[k, 1] = keep * base[k, 1] + share * base[k, 1]
         if not rows[i]:
             continue
         other = False
@@ -481,22 +483,23 @@ def _fluid_side_gradient(offsets, indices, r, e, volumes, kw, per_r, column, row
             continue
         b00, b01, b11 = -a2 / det_a, a1 / det_a, -a0 / det_a
         for k in range(lo, hi):
+            gx = gy = 0.0
             if column[indices[k]]:
                 w = volumes[indices[k]] * _phi(kw, r, k, per_r)
-                g[k, 0] = w * (b00 * e[k, 0] + b01 * e[k, 1])
-                g[k, 1] = w * (b01 * e[k, 0] + b11 * e[k, 1])
-            else:
-                g[k, 0] = 0.0
-                g[k, 1] = 0.0
+                gx = w * (b00 * e[k, 0] + b01 * e[k, 1])
+                gy = w * (b01 * e[k, 0] + b11 * e[k, 1])
+            g[k, 0] = keep * base[k, 0] + share * gx
+            g[k, 1] = keep * base[k, 1] + share * gy
 
 
-def fluid_side_gradient(nb, volumes, w, dw, weight, column, rows, base):
+def fluid_side_gradient(nb, volumes, w, dw, weight, column, rows, base, share=1.0):
     """Gradient coefficients of ``rows`` from the pairs whose neighbour is in ``column``
     only, exact for linear fields on that one-sided support (_fluid_side_gradient); a
-    row with no other pair keeps ``base``."""
+    row with no other pair keeps ``base``. With ``share`` < 1: (1 - share) base + share
+    times that gradient, in one pass over the pairs."""
     g = np.empty_like(base)
     _fluid_side_gradient(nb.offsets, nb.indices, nb.r, nb.e, np.ascontiguousarray(volumes, dtype=np.float64),
                          w if weight == "paper" else dw, weight == "paper",
                          np.ascontiguousarray(column, dtype=np.bool_), np.ascontiguousarray(rows, dtype=np.bool_),
-                         base, g)
+                         base, float(share), g)
     return g

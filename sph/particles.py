@@ -59,6 +59,22 @@ def fill_rectangle(x, y, dx):
     return np.c_[X.ravel(), Y.ravel()]
 
 
+def lattice_shortfalls(water, dx, tolerance=0.01):
+    """Where the dx lattice does not fill a rectangular water region (sph.scene.Water)
+    to within ``tolerance`` of its width or height: (region index, "width" or
+    "height", the filled extent, the region's), the filled extent a whole number of
+    spacings (:func:`fill_rectangle`)."""
+    out = []
+    for k, w in enumerate(water):
+        if w.points is not None:
+            continue
+        for name, (a, b) in (("width", w.x), ("height", w.y)):
+            filled = int(round((b - a) / dx)) * dx
+            if abs(filled - (b - a)) > tolerance * (b - a) * (1.0 + 1e-9):
+                out.append((k, name, filled, b - a))
+    return out
+
+
 def tank_walls(length, height, dx, lid=False):
     """Wall particles of a tank [0, length] x [0, height]: positions, normals, wall ids."""
     nx = max(int(round(length / dx)), 1)

@@ -32,7 +32,7 @@ from .output import (
     save_checkpoint,
     write_summary,
 )
-from .particles import scene_particles
+from .particles import lattice_shortfalls, scene_particles
 from .physics import ViscousSolveError
 from .pressure import PressureSolveError, fluid_mean
 from .probes import BodyLayout, ProbeState, divergence_classes, moved_layout, probe_values, unreadable
@@ -353,6 +353,10 @@ def run(scene, out_dir=None, max_steps=None, quiet=False, resume=False):
     bodies = BodyLayout.of(scene, particles)
     start = ProbeState(stepper.start_positions, stepper.u_wall, np.zeros(n), stepper.kind, particles.wall_id,
                        np.zeros(n, dtype=bool), scene.numerics.dx, scene.numerics.h, bodies=bodies)
+    for k, name, filled, extent in lattice_shortfalls(scene.water, scene.numerics.dx):
+        print(f"warning: water[{k}]: at dx = {scene.numerics.dx:g} m the particles fill a {name} of "
+              f"{filled:.6g} m of the region's {extent:.6g} m ({filled / extent - 1:+.1%}); a dx that "
+              f"divides it fills it exactly", file=sys.stderr)
     bad = unreadable(scene.probes, start, stepper.walls)
     if bad is not None:  # before any work: a probe that would write NaN or 0 for the whole run
         raise SceneError(f"probes[{bad[0]}].{bad[1]}", bad[2])

@@ -47,6 +47,7 @@ def test_measure_splits_the_implicit_loop_from_the_rest_of_the_step():
     scene = load_scene(ROOT / "cases" / "martin_moyce_square.toml", overrides=["numerics.dx=0.0057"])
     r = bench.measure(scene, steps=3, warmup=2)
     assert 0.0 < r["loop_us_per_particle_iteration"] < r["us_per_particle_iteration"]
+    assert all(v > 0.0 for v in r["ms_per_iteration"].values())  # every phase is timed, the search too
 
     from sph.particles import scene_particles
     from sph.stepping import State, Stepper

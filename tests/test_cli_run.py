@@ -414,3 +414,23 @@ def test_sph_plot_draws_every_probe_and_the_compared_ones_over_their_data(tmp_pa
     scene = load_scene(SCENE)
     assert column_scale(scene, "residual_height") == (pytest.approx(scene.water_height), "/ H")
     assert [p.name for p in plot_run(run_dir, tmp_path / "other")] == [f"{c}.png" for c in columns]
+
+
+def test_a_water_region_the_lattice_does_not_fill_is_named_at_the_start(tmp_path, capsys):
+    """The particles fill whole spacings: where that misses a region's width or height by
+    more than 1%, the run says by how much before it starts; where dx divides it, it
+    says nothing."""
+    from sph.particles import fill_rectangle, lattice_shortfalls
+    from sph.scene import load_scene
+
+    scene = load_scene(SCENE, overrides=["numerics.dx=0.0075"])  # a = 0.057 m: 7.6 spacings
+    (k, name, filled, extent), = [s for s in lattice_shortfalls(scene.water, 0.0075) if s[1] == "height"]
+    w = scene.water[0]
+    rows = np.unique(fill_rectangle(w.x, w.y, 0.0075)[:, 1])
+    assert (k, extent) == (0, pytest.approx(0.057)) and filled == pytest.approx(rows.size * 0.0075)
+    assert main(["run", SCENE, "--out", str(tmp_path / "a"), "--set", "numerics.dx=0.0075", "--steps", "1",
+                 "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "water[0]" in err and "height of 0.06 m of the region's 0.057 m (+5.3%)" in err
+    assert main(["run", SCENE, "--out", str(tmp_path / "b"), *COARSE, "--steps", "1", "--quiet"]) == 0
+    assert "water[" not in capsys.readouterr().err

@@ -86,6 +86,9 @@ def test_the_fluid_side_gradient_is_exact_for_linear_fields_without_the_walls(we
     inside = rows & ~by_wall
     pairs = np.repeat(inside, np.diff(nb.offsets))
     assert np.array_equal(g[pairs], ops.g[pairs])
+    # the pressure force's blend, in the same pass: (1 - a) G + a Gf to the last bit
+    blend = fluid_side_gradient(nb, V, w, dw, weight, fluid, rows, ops.g, share=0.25)
+    assert np.array_equal(blend, 0.75 * ops.g + 0.25 * g, equal_nan=True)  # (NaN: rows without a gradient)
 
 
 @pytest.mark.parametrize("weight", WEIGHTS)

@@ -45,3 +45,15 @@ def test_the_first_sloshing_mode_keeps_the_linear_theory_period(scheme):
     crossings, reversed_peak = script.measures(t, u, period)
     np.testing.assert_allclose(crossings, [1.0, 3.0], rtol=0.03)
     assert 0.9 < reversed_peak < 1.1  # the wave keeps its amplitude over half a period
+
+
+def test_the_theory_is_that_of_the_depth_the_particles_fill():
+    """At a dx that does not divide the depth the lattice fills whole spacings (0.51 m of
+    0.5 at dx = 0.03): the mode's velocity, pressure and period are those of that depth."""
+    script = load_script("standing_wave.py", folder="docs/validation")
+    from sph.scene import load_scene
+
+    scene = load_scene(script.SCENE, overrides=["numerics.dx=0.03", "numerics.threads=1"])
+    *_, period = script.free_oscillation(scene, 0.0, 0.02)
+    assert period == pytest.approx(V.sloshing_mode(scene.tank.length, 17 * 0.03, 9.81)[2], rel=1e-12)
+    assert period != pytest.approx(V.sloshing_mode(scene.tank.length, 0.5, 9.81)[2], rel=1e-4)

@@ -27,10 +27,11 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from standing_wave import free_oscillation  # noqa: E402
+from standing_wave import filled_depth, free_oscillation  # noqa: E402
 from study import ROOT, arguments, runs_by_dx, save  # noqa: E402
 
 from sph import validation as V  # noqa: E402
+from sph.particles import FLUID, scene_particles  # noqa: E402
 from sph.scene import load_scene, parse_scene  # noqa: E402
 
 CASE = "sloshing_spheric_tc10"
@@ -48,11 +49,19 @@ def at_rest(dx):
     return parse_scene(raw)
 
 
+def water_depth(dx):
+    """The depth of water the case's particles fill at dx (whole spacings)."""
+    ps = scene_particles(load_scene(CASE, [f"numerics.dx={dx}"]))
+    return filled_depth(ps.positions[ps.kind == FLUID], dx)
+
+
 def free_period(dx, periods):
-    """(the measured period, linear theory's, the wall-clock) of the first mode."""
+    """(the water depth the particles fill, the measured period of the first mode, linear
+    theory's in that depth, the wall-clock)."""
     t0 = time.perf_counter()
+    depth = water_depth(dx)
     t, u, _, theory = free_oscillation(at_rest(dx), periods, SURFACE_SPEED, band=0.05)
-    return 2.0 * float(np.mean(np.diff(V.zero_crossings(t, u)))), theory, time.perf_counter() - t0
+    return depth, 2.0 * float(np.mean(np.diff(V.zero_crossings(t, u)))), theory, time.perf_counter() - t0
 
 
 def figure(series, end):
@@ -92,20 +101,25 @@ def main():
           "and time (s), the record's and the repeats' mean +- 2 standard deviations in the heading")
     head = " | ".join(f"impact {k} peak ({e[f'impact_{k}_record']:.0f}; {REPEATS[k][0]:.0f} +- "
                       f"{2 * REPEATS[k][1]:.0f}) | time ({e[f'impact_{k}_time_record']:.3f})" for k in IMPACTS)
-    print(f"| dx (m) | fluid particles | wall-clock (s) | RMS 0.3-2.3 s | RMS 2.6-3.9 s | {head} |")
-    print("|---|---|---|---|---|" + "---|---|" * len(IMPACTS))
+    print(f"| dx (m) | water depth (m) | fluid particles | wall-clock (s) | RMS 0.3-2.3 s | RMS 2.6-3.9 s | {head} |")
+    print("|---|---|---|---|---|---|" + "---|---|" * len(IMPACTS))
     for dx, s, _, m in rows:
         cells = " | ".join(f"{m[f'impact_{k}']:.1f} | {m[f'impact_{k}_time']:.3f}" for k in IMPACTS)
-        print(f"| {dx:g} | {s['fluid_particles']} | {s['wall_clock_s']:.0f} | {m['quiet_rms_before']:.2f} | "
-              f"{m['quiet_rms_between']:.2f} | {cells} |")
+        print(f"| {dx:g} | {water_depth(dx):.4f} | {s['fluid_particles']} | {s['wall_clock_s']:.0f} | "
+              f"{m['quiet_rms_before']:.2f} | {m['quiet_rms_between']:.2f} | {cells} |")
     figure(series, args.end)
     print()
+    case = load_scene(CASE)
+    depth = case.water_height
+    scene_theory = V.sloshing_mode(case.tank.length, depth, case.gravity_magnitude)[2]
     print(f"The first natural period: the free oscillation over {args.periods:g} periods")
-    print("| dx (m) | period (s) | linear theory (s) | relative | wall-clock (s) |")
-    print("|---|---|---|---|---|")
+    print(f"| dx (m) | water depth (m) | period (s) | linear theory in that depth (s) | relative | "
+          f"against {scene_theory:.4f} s in {depth * 1000:g} mm | wall-clock (s) |")
+    print("|---|---|---|---|---|---|---|")
     for dx in args.dx + [float(v) for v in args.period_dx.split(",") if v]:
-        period, theory, seconds = free_period(dx, args.periods)
-        print(f"| {dx:g} | {period:.4f} | {theory:.4f} | {period / theory - 1:+.2%} | {seconds:.0f} |", flush=True)
+        filled, period, theory, seconds = free_period(dx, args.periods)
+        print(f"| {dx:g} | {filled:.4f} | {period:.4f} | {theory:.4f} | {period / theory - 1:+.2%} | "
+              f"{period / scene_theory - 1:+.2%} | {seconds:.0f} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -34,15 +34,23 @@ def sloshing(dx, scheme, periods, amplitude):
     return free_oscillation(scene, periods, amplitude)
 
 
+def filled_depth(fluid_positions, dx):
+    """The depth of water that fluid particles on a dx lattice from the bed fill: the
+    highest row's centre plus half a spacing."""
+    return float(fluid_positions[:, 1].max()) + 0.5 * dx
+
+
 def free_oscillation(scene, periods, amplitude, band=0.1):
     """A tank's water started from its first mode's velocity at a flat surface (|u| =
     ``amplitude`` at the surface at mid-tank) and run for ``periods`` of the mode: (times,
-    the depth-mean u over |x - L/2| < ``band`` L, passes of each step, the mode's period)."""
-    length, depth, g = scene.tank.length, scene.water_height, scene.gravity_magnitude
-    _, _, period = V.sloshing_mode(length, depth, g)
+    the depth-mean u over |x - L/2| < ``band`` L, passes of each step, the mode's period
+    in the depth the particles fill, whole spacings above the bed)."""
+    length, g = scene.tank.length, scene.gravity_magnitude
     ps = scene_particles(scene)
-    st = Stepper(scene, ps)
     fluid = ps.kind == FLUID
+    depth = filled_depth(ps.positions[fluid], scene.numerics.dx)
+    _, _, period = V.sloshing_mode(length, depth, g)
+    st = Stepper(scene, ps)
     u = np.where(fluid[:, None], V.sloshing_velocity(ps.positions, length, depth, amplitude), 0.0)
     p = np.where(fluid, scene.fluid.density * g * (depth - ps.positions[:, 1]), 0.0)
     state = State(ps.positions.copy(), u, p)

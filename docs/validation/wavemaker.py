@@ -1,7 +1,7 @@
 """Piston and flap wave-makers against Biesel's transfer function: prints a table and draws
 docs/validation/figures/wavemaker.png.
 
-    python docs/validation/wavemaker.py [--dx 0.015] [--kh 1.0,1.5] [--height 0.2]
+    python docs/validation/wavemaker.py [--dx 0.015] [--kh 0.5,1,2] [--height 0.2]
                                         [--runs runs/wavemaker]
 
 cases/wavemaker_piston.toml and cases/wavemaker_flap.toml (a flume 0.3 m deep) at each kh
@@ -172,7 +172,7 @@ def figure(rows, height):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, default=0.015)
-    ap.add_argument("--kh", default="1.0,1.5")
+    ap.add_argument("--kh", default="0.5,1,2")
     ap.add_argument("--height", type=float, default=0.2, help="Biesel's wave height over the depth")
     ap.add_argument("--runs", default=str(ROOT / "runs" / "wavemaker"))
     args = ap.parse_args()
