@@ -488,6 +488,8 @@ class Stepper:
                                         r_k, u_k, dt)
             change = float(np.max(np.abs(p_next - p_k), initial=0.0)) / self.pressure_scale
             p_k = p_next
+            if not (np.isfinite(change) and np.isfinite(r_k).all()):  # the step is retried with dt/2
+                raise IterationError(f"implicit loop: a non-finite iterate at pass {k}")
             if change < n.tolerance:
                 break
         else:

@@ -102,6 +102,33 @@ def test_a_transient_particle_is_retried_with_a_smaller_step(tmp_path, monkeypat
     outputs_intact(tmp_path)
 
 
+def test_a_non_finite_iterate_in_the_implicit_loop_is_retried_with_a_smaller_step(tmp_path, monkeypatch):
+    """A pass whose positions come out non-finite fails the step's implicit loop (the
+    next pass could not search neighbours there): the step is taken again at dt/2."""
+    original = stepping.Stepper._pass
+    poisoned = []
+
+    def poisoned_pass(self, *args, **kwargs):
+        p, u, r, info = original(self, *args, **kwargs)
+        if self.step_count == 5 and not poisoned:
+            poisoned.append(True)
+            r = r.copy()
+            r[3] = np.nan
+        return p, u, r, info
+
+    original_step = stepping.Stepper.step
+
+    def step(self, state, dt, geom=None):
+        self.step_count = state.step + 1
+        return original_step(self, state, dt, geom)
+
+    monkeypatch.setattr(stepping.Stepper, "_pass", poisoned_pass)
+    monkeypatch.setattr(stepping.Stepper, "step", step)
+    result = run(load_scene(SCENE, overrides=COARSE + ["numerics.end_time=0.01"]), tmp_path, quiet=True)
+    assert poisoned and result["status"] == "completed" and result["step_retries"] == 1
+    outputs_intact(tmp_path)
+
+
 def _start(out, *extra):
     # a test run in the background of a non-interactive shell ignores SIGINT, and a child
     # inherits an ignored signal (Python then installs no KeyboardInterrupt); a handled
