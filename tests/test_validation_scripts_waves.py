@@ -117,6 +117,21 @@ def test_the_breaking_measure_finds_a_vertical_front_and_not_a_smooth_wave():
     assert T == 16.0 and x == pytest.approx(4.0, abs=dx / sw.D)
 
 
+def test_a_void_is_told_from_the_top_surface():
+    """enclosed_surface marks the free-surface particles of a hole inside the water, not
+    those of its top or of its side faces."""
+    sw = load("solitary.py", folder="docs/validation")
+    dx = 0.1
+    x, y = np.meshgrid((np.arange(30) + 0.5) * dx, (np.arange(12) + 0.5) * dx)
+    pts = np.c_[x.ravel(), y.ravel()]
+    hole = (np.abs(pts[:, 0] - 1.5) < 0.25) & (np.abs(pts[:, 1] - 0.45) < 0.15)  # a 5 x 3 void
+    pts = pts[~hole]
+    free = (pts[:, 1] > 1.1) | (pts[:, 0] < 0.1) | (pts[:, 0] > 2.9)  # the top and the ends
+    rim = (np.abs(pts[:, 0] - 1.5) < 0.35) & (np.abs(pts[:, 1] - 0.45) < 0.25)  # the void's edge
+    edge = sw.enclosed_surface(pts, np.ones(len(pts), dtype=bool), free | rim, dx)
+    assert np.array_equal(edge, rim)
+
+
 def test_the_first_harmonic_is_read_apart_from_the_second():
     """A surface a1 cos(wt) + a2 cos(2wt + pi/2) + 0.01 over whole periods (a second
     harmonic out of a Stokes wave's phase, as a paddle's free one is): the fit returns

@@ -117,6 +117,34 @@ def frames(folder):
     return out
 
 
+def enclosed_surface(points, fluid, free, dx):
+    """The free-surface fluid particles with particles (fluid or wall) beyond 1.5 dx on
+    all four sides, along their row and their column (within dx/2 of each): the edges
+    of voids enclosed in the water, not of its top, its fronts or its ends."""
+    out = np.zeros(len(points), dtype=bool)
+    x, y = points[:, 0], points[:, 1]
+    for i in np.flatnonzero(fluid & free):
+        column, row = np.abs(x - x[i]) < 0.5 * dx, np.abs(y - y[i]) < 0.5 * dx
+        out[i] = ((column & (y > y[i] + 1.5 * dx)).any() and (column & (y < y[i] - 1.5 * dx)).any()
+                  and (row & (x > x[i] + 1.5 * dx)).any() and (row & (x < x[i] - 1.5 * dx)).any())
+    return out
+
+
+def voids(folder, dx):
+    """[(T, enclosed free-surface particles, of which within 2.5 dx of a wall particle)]
+    of a run's frames (:func:`enclosed_surface`)."""
+    import pyvista as pv
+    from scipy.spatial import cKDTree
+    out = []
+    for t, name in read_pvd(folder / "particles.pvd"):
+        frame = pv.read(folder / name)
+        points, kind = np.asarray(frame.points[:, :2]), frame.point_data["kind"]
+        edge = enclosed_surface(points, kind == 0, frame.point_data["free_surface"].astype(bool), dx)
+        near = cKDTree(points[kind == 1]).query(points[edge])[0] < 2.5 * dx if edge.any() else []
+        out.append(((t - origin()) * np.sqrt(G / D), int(edge.sum()), int(np.count_nonzero(near))))
+    return out
+
+
 def profile_errors(series, dx):
     """{T: RMS of eta/d at the record's points} for the PROFILE_TIMES frames of ``series``."""
     errors = {}
@@ -204,6 +232,19 @@ def main():
               + f" | {Tb:.1f} | {xb:.2f} | {runup(probes):.3f} | {summary['wall_clock_s']:.0f} |")
     print(f"| the record | | | 0 | 0 | 0 | 0 | | {RECORD_BREAKING} | {lab[0]:.3f} ({lab[1]:.3f}-{lab[2]:.3f}) | |")
     figure(results)
+    print()
+    print("Voids: the free-surface particles enclosed by particles on all four sides (enclosed_surface), "
+          "in the frames before the front turns vertical and after it")
+    print("| dx | most before breaking | after breaking: least | most | in the last frame | of which within "
+          "2.5 dx of the bed |")
+    print("|---|---|---|---|---|---|")
+    for dx, series in results:
+        Tb, _ = breaking(series, dx)
+        counts = voids(Path(args.runs) / f"dx{dx:g}", dx)
+        before = [c for T, c, _ in counts if T < Tb]
+        after = [c for T, c, _ in counts if T >= Tb]
+        print(f"| {dx:g} | {max(before, default=0)} | {min(after, default=0)} | {max(after, default=0)} | "
+              f"{counts[-1][1]} | {counts[-1][2]} |")
 
 
 if __name__ == "__main__":
