@@ -117,6 +117,17 @@ def test_the_breaking_measure_finds_a_vertical_front_and_not_a_smooth_wave():
     assert T == 16.0 and x == pytest.approx(4.0, abs=dx / sw.D)
 
 
+def test_the_figure_finds_the_completed_runs_of_its_height_and_dx(tmp_path):
+    wm = load("wavemaker.py", folder="docs/validation")
+    for name, status in (("piston_kh0.5_H0.2_dx0.015", "completed"), ("flap_kh2_H0.2_dx0.015", "completed"),
+                         ("flap_kh0.5_H0.2_dx0.015", "diverged: speed above the limit"),
+                         ("piston_kh1_H0.1_dx0.015", "completed"), ("piston_kh1_H0.2_dx0.01", "completed")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "summary.json").write_text(f'{{"status": "{status}"}}')
+    (tmp_path / "flap_kh1_H0.2_dx0.015").mkdir()  # interrupted: no summary
+    assert wm.finished(tmp_path, 0.2, 0.015) == [("flap", 2.0), ("piston", 0.5)]
+
+
 def test_a_void_is_told_from_the_top_surface():
     """enclosed_surface marks the free-surface particles of a hole inside the water, not
     those of its top or of its side faces."""

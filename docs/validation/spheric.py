@@ -3,7 +3,7 @@ sensor 1 against the record, and the tank's first natural period; prints two tab
 draws docs/validation/figures/sloshing_spheric_tc10.png.
 
     python docs/validation/spheric.py [--dx 0.009,0.0045] [--end 8.3] [--periods 3]
-                                      [--period-dx 0.003] [--runs runs/sloshing_spheric_tc10]
+                                      [--period-dx 0.003,0.00186] [--runs runs/sloshing_spheric_tc10]
 
 One run per dx of the case (the defaults otherwise) to t = --end, kept under --runs and
 reused. Its measures are the case file's [[validation]] comparisons
@@ -16,9 +16,11 @@ of the experiment (data/README.md: two standard deviations).
 The free oscillation: the same tank at rest, its water started from the first mode's
 velocity at a flat surface (sph.validation.sloshing_velocity, 5 mm/s at the surface at
 mid-tank), run for --periods periods on one thread at each --dx and --period-dx (the
-free oscillation alone); the period is twice the mean
-interval between the zero crossings of the depth-mean horizontal velocity at mid-tank,
-against linear theory, omega^2 = g k tanh(k h), k = pi / L.
+free oscillation alone); the period is twice the mean interval between the zero
+crossings of the depth-mean horizontal velocity at mid-tank, against linear theory,
+omega^2 = g k tanh(k h), k = pi / L, in the depth h the particles fill (whole
+spacings: 93 mm at dx = 3 mm and 1.86 mm, 94.5 mm at 4.5 mm, 90 mm at 9 mm) and in the
+benchmark's 93 mm.
 """
 import sys
 import time
@@ -93,7 +95,8 @@ def figure(series, end):
 
 
 def main():
-    args = arguments(__doc__, CASE, "0.009,0.0045", 8.3, extra=(("--periods", float, 3.0), ("--period-dx", str, "0.003")))
+    args = arguments(__doc__, CASE, "0.009,0.0045", 8.3,
+                     extra=(("--periods", float, 3.0), ("--period-dx", str, "0.003,0.00186")))
     rows = runs_by_dx(CASE, args)
     series = [(dx, probes) for dx, _, probes, _ in rows]
     e = rows[0][3]
@@ -116,7 +119,7 @@ def main():
     print(f"| dx (m) | water depth (m) | period (s) | linear theory in that depth (s) | relative | "
           f"against {scene_theory:.4f} s in {depth * 1000:g} mm | wall-clock (s) |")
     print("|---|---|---|---|---|---|---|")
-    for dx in args.dx + [float(v) for v in args.period_dx.split(",") if v]:
+    for dx in sorted(set(args.dx + [float(v) for v in args.period_dx.split(",") if v]), reverse=True):
         filled, period, theory, seconds = free_period(dx, args.periods)
         print(f"| {dx:g} | {filled:.4f} | {period:.4f} | {theory:.4f} | {period / theory - 1:+.2%} | "
               f"{period / scene_theory - 1:+.2%} | {seconds:.0f} |", flush=True)

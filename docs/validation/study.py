@@ -24,11 +24,12 @@ def arguments(doc, case, dx, end, extra=()):
 
 
 def completed_run(case, folder, dx, end):
-    """``sph run CASE`` at dx to t = end in ``folder``, unless a completed run is there:
-    its summary.json."""
+    """``sph run CASE`` at dx to t = end in ``folder`` (resumed from its checkpoint where
+    a run was interrupted), unless a completed run is there: its summary.json."""
     summary = folder / "summary.json"
     if not summary.exists() or json.loads(summary.read_text())["status"] != "completed":
-        subprocess.run([sys.executable, "-m", "sph.cli", "run", case, "--out", str(folder), "--quiet",
+        resume = ["--resume"] if (folder / "checkpoint.npz").exists() else []  # an interrupted run goes on
+        subprocess.run([sys.executable, "-m", "sph.cli", "run", case, "--out", str(folder), "--quiet", *resume,
                         "--set", f"numerics.dx={dx}", "--set", f"numerics.end_time={end}"], check=True, cwd=ROOT)
     return json.loads(summary.read_text())
 

@@ -2,7 +2,7 @@
 docs/validation/figures/wavemaker.png.
 
     python docs/validation/wavemaker.py [--dx 0.015] [--kh 0.5,1,2] [--height 0.2]
-                                        [--runs runs/wavemaker]
+                                        [--paddles piston,flap] [--runs runs/wavemaker]
 
 cases/wavemaker_piston.toml and cases/wavemaker_flap.toml (a flume 0.3 m deep) at each kh
 (``--kh``): the paddle moved harmonically at the period of omega^2 = g k tanh(k h), with
@@ -105,13 +105,24 @@ def scene(paddle, kh, height, dx, h=DEPTH):
 
 
 def run(paddle, kh, height, dx, runs):
-    folder = Path(runs) / f"{paddle}_kh{kh:g}_dx{dx:g}"
+    folder = Path(runs) / f"{paddle}_kh{kh:g}_H{height:g}_dx{dx:g}"
     summary = folder / "summary.json"
     sc, stroke = scene(paddle, kh, height, dx)
     if not summary.exists() or json.loads(summary.read_text())["status"] != "completed":
         from sph.simulation import run as simulate
-        simulate(sc, folder, quiet=True)
+        simulate(sc, folder, quiet=True, resume=(folder / "checkpoint.npz").exists())  # an interrupted run goes on
     return sc, stroke, json.loads(summary.read_text()), V.read_probes(folder / "probes.csv")
+
+
+def finished(runs, height, dx):
+    """[(paddle, kh)] of the completed runs under ``runs`` at this height and dx."""
+    out = []
+    for folder in sorted(Path(runs).glob(f"*_kh*_H{height:g}_dx{dx:g}")):
+        paddle, kh = folder.name.split("_kh")[0], float(folder.name.split("_kh")[1].split("_H")[0])
+        summary = folder / "summary.json"
+        if paddle in PADDLES and summary.exists() and json.loads(summary.read_text())["status"] == "completed":
+            out.append((paddle, kh))
+    return out
 
 
 def waves(t, eta, start, end):
@@ -173,6 +184,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dx", type=float, default=0.015)
     ap.add_argument("--kh", default="0.5,1,2")
+    ap.add_argument("--paddles", default=",".join(PADDLES), help="comma-separated: piston, flap")
     ap.add_argument("--height", type=float, default=0.2, help="Biesel's wave height over the depth")
     ap.add_argument("--runs", default=str(ROOT / "runs" / "wavemaker"))
     args = ap.parse_args()
@@ -182,7 +194,11 @@ def main():
           "| 2 a1 / Biesel - 1 | crest to trough (m) | a2 / a1 | period (s) | T / paddle's - 1 | wall-clock (s) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     rows = []
-    for paddle in PADDLES:
+    paddles = [v.strip() for v in args.paddles.split(",") if v.strip()]
+    bad = [v for v in paddles if v not in PADDLES]
+    if bad:
+        ap.error(f"--paddles: {', '.join(bad)} not one of {', '.join(PADDLES)}")
+    for paddle in paddles:
         for kh in [float(v) for v in args.kh.split(",")]:
             sc, stroke, summary, probes = run(paddle, kh, args.height, args.dx, args.runs)
             H, crest, ratio, T = measure(probes, kh)
@@ -192,7 +208,12 @@ def main():
             print(f"| {paddle} | {kh:g} | {stroke:.4f} | {flume_length(kh):.2f} | {summary['fluid_particles']} | "
                   f"{target:.4f} | {H:.4f} | {H / target - 1:+.1%} | {crest:.4f} | {ratio:.2f} | {T:.4f} | "
                   f"{T / T0 - 1:+.2%} | {summary['wall_clock_s']:.0f} |", flush=True)
-    figure(rows, args.height)
+    shown = {(r[0], r[1]) for r in rows}
+    for paddle, kh in finished(args.runs, args.height, args.dx):  # the figure: every completed run of this H and dx
+        if (paddle, kh) not in shown:
+            sc, stroke, summary, probes = run(paddle, kh, args.height, args.dx, args.runs)
+            rows.append((paddle, kh, biesel(kh, paddle) * stroke, stroke, measure(probes, kh)[0]))
+    figure(sorted(rows), args.height)
 
 
 if __name__ == "__main__":
