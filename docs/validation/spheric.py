@@ -16,11 +16,11 @@ of the experiment (data/README.md: two standard deviations).
 The free oscillation: the same tank at rest, its water started from the first mode's
 velocity at a flat surface (sph.validation.sloshing_velocity, 5 mm/s at the surface at
 mid-tank), run for --periods periods on one thread at each --dx and --period-dx (the
-free oscillation alone); the period is twice the mean interval between the zero
-crossings of the depth-mean horizontal velocity at mid-tank, against linear theory,
-omega^2 = g k tanh(k h), k = pi / L, in the depth h the particles fill (whole
-spacings: 93 mm at dx = 3 mm and 1.86 mm, 94.5 mm at 4.5 mm, 90 mm at 9 mm) and in the
-benchmark's 93 mm.
+free oscillation alone; --periods 0: none); the period is twice the mean interval
+between the zero crossings of the depth-mean horizontal velocity at mid-tank, against
+linear theory, omega^2 = g k tanh(k h), k = pi / L, in the depth h the particles fill
+(whole spacings: 93 mm at dx = 3 mm and 1.86 mm, 94.5 mm at 4.5 mm, 90 mm at 9 mm) and
+in the benchmark's 93 mm.
 """
 import sys
 import time
@@ -111,6 +111,8 @@ def main():
         print(f"| {dx:g} | {water_depth(dx):.4f} | {s['fluid_particles']} | {s['wall_clock_s']:.0f} | "
               f"{m['quiet_rms_before']:.2f} | {m['quiet_rms_between']:.2f} | {cells} |")
     figure(series, args.end)
+    if args.periods <= 0:  # the roll runs only
+        return
     print()
     case = load_scene(CASE)
     depth = case.water_height
