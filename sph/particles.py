@@ -49,10 +49,15 @@ class ParticleSet:
         return self.kind == WALL
 
 
+def whole_cells(extent, dx):
+    """The number of dx cells a lattice puts across ``extent`` (the nearest whole number)."""
+    return int(round(extent / dx))
+
+
 def fill_rectangle(x, y, dx):
     """Centres of the dx cells covering [x0, x1] x [y0, y1] (whole cells only)."""
-    nx = int(round((x[1] - x[0]) / dx))
-    ny = int(round((y[1] - y[0]) / dx))
+    nx = whole_cells(x[1] - x[0], dx)
+    ny = whole_cells(y[1] - y[0], dx)
     cx = x[0] + (np.arange(nx) + 0.5) * dx
     cy = y[0] + (np.arange(ny) + 0.5) * dx
     X, Y = np.meshgrid(cx, cy)
@@ -69,7 +74,7 @@ def lattice_shortfalls(water, dx, tolerance=0.01):
         if w.points is not None:
             continue
         for name, (a, b) in (("width", w.x), ("height", w.y)):
-            filled = int(round((b - a) / dx)) * dx
+            filled = whole_cells(b - a, dx) * dx
             if abs(filled - (b - a)) > tolerance * (b - a) * (1.0 + 1e-9):
                 out.append((k, name, filled, b - a))
     return out

@@ -57,3 +57,14 @@ def test_the_theory_is_that_of_the_depth_the_particles_fill():
     *_, period = script.free_oscillation(scene, 0.0, 0.02)
     assert period == pytest.approx(V.sloshing_mode(scene.tank.length, 17 * 0.03, 9.81)[2], rel=1e-12)
     assert period != pytest.approx(V.sloshing_mode(scene.tank.length, 0.5, 9.81)[2], rel=1e-4)
+
+
+def test_spheric_tanks_free_period_is_longer_than_linear_theory_by_less_than_its_first_order_error():
+    """docs/validation/spheric.py's free oscillation at its coarsest dx (10 rows, which fill
+    90 mm of the case's 93): the depth is the lattice's, and the period exceeds linear
+    theory in that depth by a first-order error below 0.6 dx/h (the study measures
+    0.3-0.45 dx/h from 10 to 50 rows)."""
+    script = load_script("spheric.py", folder="docs/validation")
+    depth, period, theory, _ = script.free_period(0.009, 1.2)
+    assert depth == pytest.approx(0.090) and theory == pytest.approx(V.sloshing_mode(0.9, 0.090, 9.81)[2])
+    assert 0.0 < period / theory - 1.0 < 0.6 * 0.009 / depth
