@@ -227,14 +227,14 @@ def build_scene_particles(tank, bodies, water, dx):
     bp = body_particles([(b.points, b.closed) for b in bodies], dx)
     pos, nrm, wid = [bp.positions], [bp.normals], [FIRST_BODY + bp.body]
     arc = [bp.arc]
-    owner = [bp.body + 1]  # 0: the tank
-    every = segments
+    owner = [bp.body + 1]  # 0: the tank, k + 1: body k (the segments of ``every`` alike)
+    every = type(segments)(segments.a, segments.b, segments.normal, segments.body + 1)
     if tank is not None:
         tpos, tnrm, tid = tank_walls(tank.length, tank.height, dx, tank.lid)
         tank_seg = _tank_segments(tank)
-        every = type(segments)(np.vstack([tank_seg.a, segments.a]), np.vstack([tank_seg.b, segments.b]),
-                               np.vstack([tank_seg.normal, segments.normal]),
-                               np.r_[np.zeros(tank_seg.n, dtype=np.int64), segments.body + 1])
+        every = type(segments)(np.vstack([tank_seg.a, every.a]), np.vstack([tank_seg.b, every.b]),
+                               np.vstack([tank_seg.normal, every.normal]),
+                               np.r_[np.zeros(tank_seg.n, dtype=np.int64), every.body])
         pos.insert(0, tpos)
         nrm.insert(0, tnrm)
         wid.insert(0, tid)
@@ -249,8 +249,8 @@ def build_scene_particles(tank, bodies, water, dx):
     on_fixed = ~moves[owner]
     fixed = every
     joined = _junction_normals(wpos, wnrm, owner, every, 1e-6 * dx)
-    if moves.any():  # (segments without a tank count bodies from 0, owners from 1)
-        fixed = _subset(every, ~moves[every.body + (0 if tank is not None else 1)])
+    if moves.any():
+        fixed = _subset(every, ~moves[every.body])
         joined = np.where(on_fixed[:, None], _junction_normals(wpos, wnrm, owner, fixed, 1e-6 * dx), joined)
     wnrm = joined
     probe = wpos + 0.5 * dx * wnrm

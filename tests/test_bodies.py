@@ -443,3 +443,25 @@ def test_still_water_with_obstacles_stays_at_rest(tmp_path):
     buoyancy = RHO * G * 0.2 * 0.1
     assert probes["block_fy"][-1] == pytest.approx(buoyancy, rel=0.01)
     assert abs(probes["block_fx"][-1]) <= 0.01 * buoyancy
+
+
+def test_a_body_on_a_bed_body_takes_the_junction_normal_a_tank_floor_gives():
+    """A block standing on the bed: its corners on the bed take the bed's normal too
+    (sph.particles._junction_normals), whether the bed is the [tank]'s floor or a wall
+    body of a scene without a tank; the corner particles of the two scenes coincide and
+    their normals agree to round-off."""
+    block = {"name": "block", "points": [[0.8, 0.0], [1.2, 0.0], [1.2, 0.2], [0.8, 0.2]], "closed": True}
+    water = [{"x": [0.0, 0.8], "y": [0.0, 0.4]}]
+    in_tank = scene_dict(dx=0.05, walls=[copy.deepcopy(block)], water=water)
+    in_tank["tank"] = {"length": 2.0, "height": 0.6}
+    basin = {"name": "basin", "points": [[0.0, 0.6], [0.0, 0.0], [2.0, 0.0], [2.0, 0.6]]}
+    no_tank = scene_dict(dx=0.05, walls=[basin, copy.deepcopy(block)], water=water)
+    del no_tank["tank"]
+    normals = []
+    for raw in (in_tank, no_tank):
+        ps = scene_particles(parse_scene(raw))
+        at = [np.flatnonzero(np.hypot(*(ps.positions - c).T) < 1e-9) for c in ((0.8, 0.0), (1.2, 0.0))]
+        assert all(k.size == 1 for k in at), at
+        normals.append(ps.normals[np.concatenate(at)])
+    np.testing.assert_allclose(normals[1], normals[0], atol=1e-12)
+    assert (normals[0][:, 1] > 0.0).all()  # the bed's normal added: they lean up, into the water
