@@ -106,7 +106,7 @@ class MovingWalls:
     and normals, and the wall guard against walls that move."""
 
     def __init__(self, scene, particles):
-        from .particles import FIRST_BODY
+        from .particles import FIRST_BODY, WALL
         self.tank = TankDomain.of(scene.tank) if scene.tank is not None else None
         self.outlines = [(np.asarray(w.points, dtype=float), w.closed, w.motion) for w in scene.walls]
         self.moving = [MovingBody(k, w.motion, rows, particles.positions[rows].copy(), particles.normals[rows].copy(),
@@ -115,6 +115,9 @@ class MovingWalls:
                        for rows in [np.flatnonzero(particles.wall_id == FIRST_BODY + k)]]
         fixed = [(p, c) for p, c, m in self.outlines if m is None]
         self.fixed = WallsDomain(self.tank, segments_of(fixed)) if fixed else self.tank
+        moving = np.concatenate([b.rows for b in self.moving])
+        self.moving_rows = moving
+        self.fixed_wall_rows = np.setdiff1d(np.flatnonzero(particles.kind == WALL), moving)
 
     def domain(self, t):
         """The region at time t (a WallsDomain)."""
@@ -129,6 +132,22 @@ class MovingWalls:
             positions[b.rows] = k.position(b.x0)
             velocity[b.rows] = k.velocity(b.x0)
             normals[b.rows] = b.n0 @ rotation(k.theta).T
+
+    def hidden(self, positions, distance):
+        """(N,) the particles of the walls that stay put within ``distance`` of a moving
+        body's particle at ``positions``: one wall where the body lies on theirs (its
+        corner standing on the bed), counted once, as the body's."""
+        from scipy.spatial import cKDTree
+
+        out = np.zeros(len(positions), dtype=bool)
+        body = positions[self.moving_rows]
+        lo, hi = body.min(axis=0) - distance, body.max(axis=0) + distance
+        fixed = positions[self.fixed_wall_rows]
+        near = np.flatnonzero(np.all((fixed >= lo) & (fixed <= hi), axis=1))
+        if near.size:
+            d, _ = cKDTree(body).query(fixed[near], distance_upper_bound=distance)
+            out[self.fixed_wall_rows[near[d < distance]]] = True
+        return out
 
     def largest_speed(self, t):
         """The moving bodies' largest particle speed at time t (m/s)."""

@@ -102,7 +102,7 @@ class Geometry:
 
 
 def build_geometry(positions, kind, volumes, normals, params, frozen=None, submerged=None,
-                   search=find_neighbours):
+                   search=find_neighbours, hidden=None):
     """Geometry at ``positions`` for particles of the given kinds, volumes and wall
     normals (into the fluid; zero for fluid particles).
 
@@ -114,6 +114,8 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
     water (sph.surface.submerged_counts), the reference of the contact-line test.
     search: the neighbour search, find_neighbours or a VerletList's search (same lists;
     called with ``rows=`` for the walls' rows and with ``active=`` for the wet particles).
+    hidden: wall particles to count as dry whatever their neighbours (a fixed wall's
+    particles that a moving body lies on).
     """
     kcode = kernel_code(params.kernel)
     is_wall = kind == WALL
@@ -122,6 +124,8 @@ def build_geometry(positions, kind, volumes, normals, params, frozen=None, subme
         w_walls, _ = _kernel_arrays(nb_walls.r, params.h, kcode)
         dry, contact = dry_walls(nb_walls, volumes, w_walls, is_wall, normals, params.thresholds, params.h,
                                  params.h / params.h_over_dx, params.kernel, submerged)
+        if hidden is not None:
+            dry, contact = dry | hidden, contact & ~hidden
     else:  # the dry walls are known
         dry, contact = frozen.dry, frozen.contact  # (weak rows included)
     nb = search(positions, params.h, active=~dry)

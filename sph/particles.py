@@ -199,6 +199,8 @@ def _first_apart(positions, order, distance):
     """The indices of ``order`` that lie at least ``distance`` from every earlier kept one."""
     from scipy.spatial import cKDTree
 
+    if len(order) == 0:
+        return order
     tree = cKDTree(positions[order])
     taken = np.zeros(len(order), dtype=bool)
     dropped = np.zeros(len(order), dtype=bool)
@@ -260,7 +262,13 @@ def build_scene_particles(tank, bodies, water, dx):
                        & (signed_distance(wpos[rows, 0], wpos[rows, 1], walls) > -1e-6 * dx))  # not inside a body
     if tank_domain is not None:
         keep &= tank_domain.contains(probe[:, 0], probe[:, 1])
-    kept = _first_apart(wpos, np.flatnonzero(keep), COINCIDENT * dx)
+    # coincident particles are merged among the walls that stay put and among the moving
+    # bodies, not across them: a moving body keeps its shape (its corner where it stands on
+    # a fixed wall) and the fixed wall its own particles, which the body hides while it lies
+    # on them (sph.domain.MovingWalls.hidden) and uncovers as it moves away
+    candidates = np.flatnonzero(keep)
+    kept = np.sort(np.concatenate([_first_apart(wpos, candidates[on_fixed[candidates]], COINCIDENT * dx),
+                                   _first_apart(wpos, candidates[~on_fixed[candidates]], COINCIDENT * dx)]))
     return particle_set(fluid, wpos[kept], wnrm[kept], wid[kept], dx, warc[kept])
 
 

@@ -34,7 +34,7 @@ from .geometry import build_geometry, geometry_params
 from .memory import keep_freed_memory
 from .motion import kinematics, largest_frame_gravity, rotation
 from .neighbours import VerletList
-from .particles import FLUID, WALL, WALL_IDS
+from .particles import COINCIDENT, FLUID, WALL, WALL_IDS
 from .model import Pass, build_model, describe
 from .physics import viscous_acceleration
 from .pressure import new_step, pressure_rhs, restore_reuse, reuse_state, solve_pressure
@@ -137,6 +137,7 @@ class Stepper:
         # velocities and normals, the region and the guard against them)
         self.moving_walls = MovingWalls(scene, particles) if any(w.motion for w in scene.walls) else None
         self.start_positions = particles.positions  # the particles at t = 0
+        self.hidden = None  # the fixed walls' particles a moving body lies on (MovingWalls.hidden)
         self._walls_next = None  # every particle's position at the step's end, where walls move
         # a free-slip body's velocity along its own wall, which the fluid does not feel: taken
         # out of the velocities the pressure equation reads (0 unless a free-slip body moves)
@@ -189,6 +190,7 @@ class Stepper:
         their particles' positions written into ``positions``."""
         self.walls = self.moving_walls.domain(t)
         self.moving_walls.place(t, positions, self.u_wall, self.normals)
+        self.hidden = self.moving_walls.hidden(positions, COINCIDENT * self.dx)
         if self.free_slip:
             normal = np.einsum("ij,ij->i", self.u_wall, self.normals)
             self._slide = np.where(self.wall[:, None], self.u_wall - normal[:, None] * self.normals, 0.0)
@@ -398,7 +400,7 @@ class Stepper:
         if self.closed_classification is not None:
             frozen = self.closed_classification
         return build_geometry(positions, self.kind, self.volumes, self.normals, self.params, frozen,
-                              self.submerged, self.search)
+                              self.submerged, self.search, self.hidden)
 
     # --- the step ---------------------------------------------------------------
     def _pack(self, r, u, dt):

@@ -8,6 +8,7 @@ import pyvista as pv
 
 from sph.cli import main
 from sph.motion import frame_acceleration, kinematics, rotation
+from sph.particles import FIRST_BODY
 from sph.output import read_pvd
 from sph.scene import Motion, SceneError, load_scene, parse_scene
 from sph.simulation import run
@@ -397,3 +398,28 @@ def test_a_flap_hinged_at_the_bed_rocks_and_makes_waves(tmp_path):
     square = dict(flap, points=[[0.1, 0.0], [0.13, 0.0], [0.13, 0.45], [0.1, 0.45]])
     with pytest.raises(SceneError, match="moves 'flap' through the tank"):
         parse_scene(dict(raw, walls=[square]))
+
+
+def test_a_piston_standing_on_the_bed_keeps_the_water_at_its_foot_still(tmp_path):
+    """The wave-maker's piston at 50 particles per depth, its motion barely begun (t <
+    0.1 s of a 2-period ramp): where its face meets the bed the water stays still (below
+    0.005 m/s; the paddle itself moves at under 0.001 m/s). The corner is the piston's
+    own particle (its shape), and the bed's particle under it counts as dry while the
+    piston lies on it."""
+    raw = load_scene("wavemaker_piston").to_dict()
+    flume, paddle = raw["walls"]
+    flume["points"] = [flume["points"][0], [0.3, 0.0], [0.3, 0.6]]
+    raw["water"] = [{"x": [0.0, 0.3], "y": [0.0, 0.3]}]
+    raw["probes"] = []
+    raw.pop("validation", None)
+    raw["numerics"].update(dx=0.006, end_time=0.1, threads=1)
+    raw["output"] = {"interval": 0.1}
+    scene = parse_scene(raw)
+    assert run(scene, tmp_path, quiet=True)["status"] == "completed"
+    frame = pv.read(tmp_path / read_pvd(tmp_path / "particles.pvd")[-1][1])
+    fluid = frame.point_data["kind"] == 0
+    foot = fluid & (frame.points[:, 0] < 0.03) & (frame.points[:, 1] < 0.03)
+    speed = np.hypot(*frame.point_data["velocity"][:, :2].T)
+    assert foot.sum() > 10 and speed[foot].max() < 0.005, speed[foot].max()
+    corner = (frame.point_data["kind"] == 1) & (np.hypot(*frame.points[:, :2].T) < 1e-3)
+    assert set(frame.point_data["wall_id"][corner]) >= {FIRST_BODY + 1}  # the piston's own corner
