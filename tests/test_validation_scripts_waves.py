@@ -32,6 +32,14 @@ def test_the_wave_measure_reads_a_sine_exactly_and_the_window_misses_the_reflect
     heights, periods = wm.waves(t, 0.03 * np.sin(2 * np.pi * t / 1.3 + 0.4), 2.0, 15.0)
     assert len(heights) >= 8
     assert heights == pytest.approx(0.06, rel=1e-4) and periods == pytest.approx(1.3, rel=1e-6)
+    # a gauge that dips by one particle spacing (0.015 m) just after each up-crossing:
+    # with a hysteresis of half the amplitude the dips are not waves
+    eta = 0.03 * np.sin(2 * np.pi * t / 1.3 + 0.4)
+    phase = (t / 1.3 + 0.4 / (2 * np.pi)) % 1.0
+    eta = np.where((phase > 0.01) & (phase < 0.02), eta - 0.015, eta)
+    assert len(wm.waves(t, eta, 2.0, 15.0)[1]) > len(periods)
+    heights, dipped = wm.waves(t, eta, 2.0, 15.0, hysteresis=0.015)
+    assert dipped == pytest.approx(1.3, rel=1e-3) and len(dipped) == len(periods)
     for kh in (0.7, 1.0, 2.0):
         T, cg = wm.wave(kh)
         x = wm.GAUGES[-1] * wm.DEPTH

@@ -2,7 +2,7 @@
 sensor 1 against the record, and the tank's first natural period; prints two tables and
 draws docs/validation/figures/sloshing_spheric_tc10.png.
 
-    python docs/validation/spheric.py [--dx 0.009,0.0045] [--end 8.3] [--periods 3]
+    python docs/validation/spheric.py [--dx 0.009,0.0045,0.003] [--end 8.3] [--periods 3]
                                       [--period-dx 0.003,0.00186] [--runs runs/sloshing_spheric_tc10]
 
 One run per dx of the case (the defaults otherwise) to t = --end, kept under --runs and
@@ -95,7 +95,7 @@ def figure(series, end):
 
 
 def main():
-    args = arguments(__doc__, CASE, "0.009,0.0045", 8.3,
+    args = arguments(__doc__, CASE, "0.009,0.0045,0.003", 8.3,
                      extra=(("--periods", float, 3.0), ("--period-dx", str, "0.003,0.00186")))
     rows = runs_by_dx(CASE, args)
     series = [(dx, probes) for dx, _, probes, _ in rows]

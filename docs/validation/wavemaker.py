@@ -18,7 +18,9 @@ height against Biesel's (Biesel & Suquet 1951: piston H/S = 4 sinh^2 kh / (sinh 
 (sinh 2kh + 2kh)); the crest-to-trough height of each wave between two up-crossings of
 the still level (the highest minus the lowest surface there), which the second
 harmonic a_2 raises; and the period between up-crossings against the paddle's, the
-means over the three gauges.
+means over the three gauges. An up-crossing counts once the surface has fallen half
+the first harmonic's amplitude below the still level since the last one (the gauges
+read the highest particle, in steps of up to dx).
 """
 import argparse
 import json
@@ -125,11 +127,19 @@ def finished(runs, height, dx):
     return out
 
 
-def waves(t, eta, start, end):
-    """(heights, periods) of the waves between up-crossings of 0 within [start, end]."""
+def waves(t, eta, start, end, hysteresis=0.0):
+    """(heights, periods) of the waves between up-crossings of 0 within [start, end]; an
+    up-crossing counts once the surface has been below -``hysteresis`` since the last
+    one, so that a gauge's one-particle dip as it crosses 0 is not a wave."""
     inside = (t >= start) & (t <= end)
-    t, eta = t[inside], eta[inside]
-    up = np.flatnonzero((eta[:-1] < 0.0) & (eta[1:] >= 0.0))
+    t, eta = np.asarray(t[inside]), np.asarray(eta[inside])
+    up, armed = [], False
+    for k in range(len(eta) - 1):
+        armed = armed or eta[k] < -hysteresis
+        if armed and eta[k] < 0.0 <= eta[k + 1]:
+            up.append(k)
+            armed = False
+    up = np.array(up, dtype=np.int64)
     cross = t[up] - eta[up] * (t[up + 1] - t[up]) / (eta[up + 1] - eta[up])
     heights = [eta[a:b + 1].max() - eta[a:b + 1].min() for a, b in zip(up[:-1], up[1:])]
     return np.array(heights), np.diff(cross)
@@ -156,7 +166,7 @@ def measure(probes, kh, h=DEPTH):
         _, amp = harmonics(probes["time"][inside], eta[inside], period)
         first.append(2.0 * amp[0])
         ratio.append(amp[1] / amp[0])
-        heights, periods = waves(probes["time"], eta, a, b)
+        heights, periods = waves(probes["time"], eta, a, b, hysteresis=0.5 * amp[0])
         crest += list(heights)
         T += list(periods)
     return float(np.mean(first)), float(np.mean(crest)), float(np.mean(ratio)), float(np.mean(T))
