@@ -423,3 +423,27 @@ def test_a_piston_standing_on_the_bed_keeps_the_water_at_its_foot_still(tmp_path
     assert foot.sum() > 10 and speed[foot].max() < 0.005, speed[foot].max()
     corner = (frame.point_data["kind"] == 1) & (np.hypot(*frame.points[:, :2].T) < 1e-3)
     assert set(frame.point_data["wall_id"][corner]) >= {FIRST_BODY + 1}  # the piston's own corner
+
+
+def test_a_fixed_walls_particle_under_a_moving_body_is_dry_until_the_body_leaves_it():
+    """The gate of cases/dam_break_gate.toml stands on the tank's floor: the floor keeps
+    its particle under the gate's corner and the gate its own corner particle; while the
+    gate lies on it the floor's is dry (not a neighbour of any particle), and once the gate
+    has risen it is a wall particle like its neighbours again."""
+    from sph.particles import WALL_IDS, scene_particles
+    from sph.stepping import Stepper
+
+    scene = load_scene("dam_break_gate")
+    ps = scene_particles(scene)
+    at_corner = np.hypot(*(ps.positions - (1.2, 0.0)).T) < 1e-9
+    floor = np.flatnonzero(at_corner & (ps.wall_id == WALL_IDS["bottom"]))
+    gate = np.flatnonzero(at_corner & (ps.wall_id == FIRST_BODY))
+    assert floor.size == 1 and gate.size == 1
+    st = Stepper(scene, ps)
+    assert np.flatnonzero(st.hidden).tolist() == floor.tolist()
+    geom = st.geometry(st.start_positions)
+    assert geom.dry[floor[0]] and floor[0] not in geom.nb.indices
+    moved = st.start_positions.copy()
+    st.place_walls(0.05, moved)  # the gate 0.175 m up
+    assert not st.hidden.any()
+    assert not st.geometry(moved).dry[floor[0]]
